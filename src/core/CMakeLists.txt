@@ -1,0 +1,7 @@
+# objrecon::core: value types and algorithms. Eigen only; never links a viewer, a DNN runtime or OpenCV.
+add_library(objrecon_core
+  types.cpp
+)
+add_library(objrecon::core ALIAS objrecon_core)
+target_include_directories(objrecon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(objrecon_core PUBLIC Eigen3::Eigen PRIVATE objrecon_warnings)

@@ -1,0 +1,65 @@
+// Frame sources: YCB-Video scene folders, TUM RGB-D sequences and plain colour/depth folders.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "objrecon/core/types.hpp"
+
+namespace objrecon::io {
+
+/// Bad or unreadable input. The message always names the file and the problem.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Format { Auto, Ycbv, Tum, Folder };
+
+[[nodiscard]] Format parse_format(const std::string& s);  ///< "auto|ycbv|tum|folder"; throws.
+[[nodiscard]] std::string to_string(Format f);
+
+/// How to open a source. Defaults suit the bundled data.
+struct SourceOptions {
+  std::filesystem::path path;  ///< Scene / sequence / folder.
+  Format format = Format::Auto;
+  /// Plain folder: depth value / depth_scale = metres (1000 = millimetre PNGs).
+  double depth_scale = 1000.0;
+  /// TUM: "fr1", "fr2", "fr3", "default" (525/525/319.5/239.5), or a path to an intrinsics
+  /// file (Open3D PinholeCameraIntrinsic JSON, or "fx fy cx cy" text). Empty = look for
+  /// intrinsics.json in the sequence folder, then use "default".
+  std::string tum_intrinsics;
+  /// TUM: the largest |t_rgb - t_depth| accepted when associating, seconds.
+  double tum_max_dt = 0.020;
+};
+
+/// A recording of frames, read in order. Not thread-safe: use one source per thread.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Number of frames; std::nullopt for a live stream.
+  [[nodiscard]] virtual std::optional<std::size_t> size() const = 0;
+  /// The next frame, or std::nullopt at the end. Throws IoError on bad input.
+  [[nodiscard]] virtual std::optional<Frame> next() = 0;
+  /// Moves the read position of a recording; throws std::logic_error on a live source.
+  virtual void seek(std::size_t index) = 0;
+  /// Human-readable description, e.g. "YCB-Video scene ../shared/data/ycbv/0001 (20 frames)".
+  [[nodiscard]] virtual std::string description() const = 0;
+  /// Class names by 1-based id (entry 0 is ""), when the source knows them; else empty.
+  [[nodiscard]] virtual std::vector<std::string> class_names() const { return {}; }
+  /// Folder of object meshes (<class>/textured_simple.obj), when the source has one.
+  [[nodiscard]] virtual std::optional<std::filesystem::path> models_dir() const { return {}; }
+};
+
+/// Detects the format of `path` (YCB-Video: *-color.png with *-meta.mat; TUM: rgb.txt and
+/// depth.txt; folder: color/ and depth/). Throws IoError naming the path when none fits.
+[[nodiscard]] Format detect_format(const std::filesystem::path& path);
+
+/// Opens a source. Throws IoError (missing folder, no frames, bad intrinsics, ...).
+[[nodiscard]] std::unique_ptr<FrameSource> open_source(const SourceOptions& options);
+
+}  // namespace objrecon::io

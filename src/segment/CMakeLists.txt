@@ -1,0 +1,7 @@
+# objrecon::segment: instance segmenters. Sits above core.
+add_library(objrecon_segment
+  ground_truth.cpp
+)
+add_library(objrecon::segment ALIAS objrecon_segment)
+target_include_directories(objrecon_segment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(objrecon_segment PUBLIC objrecon::core PRIVATE objrecon_warnings)
