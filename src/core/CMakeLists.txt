@@ -1,6 +1,8 @@
 # objrecon::core: value types and algorithms. Eigen only; never links a viewer, a DNN runtime or OpenCV.
 add_library(objrecon_core
   types.cpp
+  rasterizer.cpp
+  mesh_distance.cpp
 )
 add_library(objrecon::core ALIAS objrecon_core)
 target_include_directories(objrecon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,1 +1,3 @@
 # tests for core
+objrecon_add_test(test_rasterizer SOURCES test_rasterizer.cpp LIBS objrecon::core)
+objrecon_add_test(test_mesh_distance SOURCES test_mesh_distance.cpp LIBS objrecon::core)
