@@ -1,1 +1,9 @@
-
+# objrecon::pipeline: orchestration over a recording. Sits above core, io and segment.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(objrecon_pipeline
+  runner.cpp
+)
+add_library(objrecon::pipeline ALIAS objrecon_pipeline)
+target_include_directories(objrecon_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(objrecon_pipeline PUBLIC objrecon::core objrecon::io objrecon::segment Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)

@@ -1,0 +1,25 @@
+// `objrecon run`: the method over a recording, with a progress bar and a timing table.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "objrecon/core/reconstruct.hpp"
+
+namespace objrecon::app {
+
+struct RunCliOptions {
+  std::string input;
+  std::string format = "auto";
+  std::string segmenter = "geometric";
+  std::string out = "objrecon-out";
+  std::string tum_intrinsics;
+  double depth_scale = 1000.0;
+  std::size_t max_frames = 0;
+  ReconstructParams recon;
+};
+
+/// Runs the pipeline; returns the process exit code. Errors print one line and return 1.
+int run_command(const RunCliOptions& options);
+
+}  // namespace objrecon::app

@@ -1,0 +1,57 @@
+// One frame's reconstruction: VJTR then BCC-Drop for every instance (Algorithm 1, lines 3-26).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "objrecon/core/bcc_drop.hpp"
+#include "objrecon/core/types.hpp"
+#include "objrecon/core/vjtr.hpp"
+
+namespace objrecon {
+
+struct ReconstructParams {
+  VjtrParams vjtr;
+  BccDropParams bcc;
+  /// Eq. (12)-(14): write min-max normalised coordinates instead of metres. Off by default:
+  /// users need metric output.
+  bool normalize = false;
+  /// Instances with fewer mask pixels are skipped.
+  std::size_t min_mask_pixels = 50;
+  /// Worker threads over instances; 1 = run on the caller's thread.
+  int threads = 1;
+  void validate() const;  ///< Validates the nested stage parameters too.
+};
+
+struct ObjectReconstruction {
+  std::uint16_t id = 0;  ///< 1-based, matches ObjectPoint::instance and the instance image.
+  int class_id = 0;
+  std::string class_name;
+  float score = 0;
+  BBox box;
+  std::size_t w = 0, k = 0;                 ///< Mask pixels; selected pixels.
+  std::size_t recovered = 0, repaired = 0, unresolved = 0;
+  std::vector<ObjectPoint> points;          ///< Final points (P_in, or P-bar if normalised).
+  std::vector<ObjectPoint> dropped;         ///< BCC-Drop's P_out, metric.
+  double dc = 0, radius = 0;                ///< BCC-Drop's d_c and kept radius, metres.
+};
+
+struct FrameReconstruction {
+  std::vector<ObjectReconstruction> objects;
+  LabelImage instances;  ///< Final masks: instance id per pixel, 0 = none.
+  double vjtr_ms = 0;    ///< Wall time of VJTR over all instances.
+  double bcc_ms = 0;     ///< Wall time of BCC-Drop over all instances.
+};
+
+/// Reconstructs every instance of a frame. Instances are numbered 1.. in the given order;
+/// where masks overlap, the earlier (higher-scoring) instance owns the pixel.
+[[nodiscard]] FrameReconstruction reconstruct(const Frame& frame,
+                                              const std::vector<Instance>& instances,
+                                              const ReconstructParams& params);
+
+/// The paper's RGB': the frame colour inside the union of the instance masks, black elsewhere.
+[[nodiscard]] ColorImage segmented_rgb(const Frame& frame, const LabelImage& instances);
+
+}  // namespace objrecon

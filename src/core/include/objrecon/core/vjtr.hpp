@@ -1,0 +1,84 @@
+// VJTR, geometric form: depth recovery, depth optimisation and depth fusion (Sec. 2.3,
+// Eq. (1)-(9)) that turn one instance's pixels into metric, coloured 3D points.
+//
+// The paper learns K of Eq. (8)-(9) with a ResNet-152 per point; here W = M^{-1} I of
+// Eq. (5)-(6) is evaluated with the camera model, and the learned correction is replaced by
+// an explicit model of what it corrects: missing depth (recovery) and depth that does not
+// belong to the object's own surface (mixed/flying pixels, background or occluder bleeding
+// across the mask contour), which is detected by its consistency with the object's surface
+// fitted from the inside of the mask, never with a window that straddles the edge.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "objrecon/core/types.hpp"
+
+namespace objrecon {
+
+enum class PointSelection {
+  Stride,   ///< k = w / stride pixels on a uniform lattice over the mask (paper: k = w/5).
+  Contour,  ///< The mask's contour pixels (the paper's Figure 5c).
+  All,      ///< Every mask pixel.
+};
+[[nodiscard]] PointSelection parse_point_selection(const std::string& s);  ///< throws
+[[nodiscard]] std::string to_string(PointSelection s);
+
+enum class DepthMode {
+  Raw,      ///< Raw depth; invalid pixels are dropped. The baseline.
+  Recover,  ///< Depth recovery only: holes filled by the 5x5 mask-restricted mean (paper).
+  Surface,  ///< Recovery and optimisation against the object's own surface (default).
+};
+[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface"
+[[nodiscard]] std::string to_string(DepthMode m);
+
+struct VjtrParams {
+  PointSelection selection = PointSelection::Stride;
+  int stride = 5;                  ///< Stride selection: k = w / stride. >= 1.
+  DepthMode depth = DepthMode::Surface;
+  int recovery_radius = 2;         ///< Recover mode: (2r+1)^2 mean window, px (paper: 5x5).
+  /// Surface mode: pixels closer than this to the mask contour are checked against the
+  /// surface extrapolated from further inside, px.
+  int band_px = 5;
+  int support_radius = 3;          ///< Surface fit window half-size, px.
+  int max_fill_radius = 12;        ///< Largest window tried to fill a hole, px.
+  std::size_t min_support = 6;     ///< Pixels needed for a surface fit.
+  /// Depth residual accepted against the fitted surface: tol_abs_m + tol_sigma * sigma(z)
+  /// with sigma(z) = noise_coeff * z^2 (structured light / ToF axial noise model, metres).
+  double tol_abs_m = 0.004;
+  double tol_sigma = 3.0;
+  double noise_coeff = 0.0015;     ///< 1/m; sigma = 1.5 mm at 1 m.
+  double min_depth_m = 0.1;        ///< Depth outside [min, max] counts as invalid, metres.
+  double max_depth_m = 10.0;
+  void validate() const;           ///< Throws std::invalid_argument.
+};
+
+/// How each selected point's depth was obtained.
+enum class DepthSource : std::uint8_t { Raw = 0, Recovered = 1, Repaired = 2 };
+
+struct VjtrResult {
+  std::vector<ObjectPoint> points;      ///< Depth fusion output W, one per kept selection.
+  std::vector<DepthSource> source;      ///< Parallel to points.
+  std::size_t w = 0;                    ///< Mask pixels.
+  std::size_t k = 0;                    ///< Selected pixels (2DM).
+  std::size_t recovered = 0;            ///< Invalid raw depth filled.
+  std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
+  std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
+};
+
+/// Lattice offset a for stride selection: pixels with (u + a v) mod stride == 0 form a lattice
+/// of density 1/stride whose nearest neighbours are as far apart as possible.
+[[nodiscard]] int stride_lattice_offset(int stride);
+
+/// The pixels VJTR reconstructs for a mask (the paper's 2DM), row-major order.
+[[nodiscard]] std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
+                                                       PointSelection selection, int stride);
+
+/// Runs VJTR on one instance. Precondition: frame colour, depth and mask have one size and
+/// the intrinsics are valid. Points carry (u, v), `instance_id` and the instance's class.
+[[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
+                              std::uint16_t instance_id, const VjtrParams& params);
+
+}  // namespace objrecon

@@ -1,0 +1,125 @@
+#include "objrecon/core/reconstruct.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <thread>
+
+namespace objrecon {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// Runs fn(i) for i in [0, n) on up to `threads` threads.
+template <typename Fn>
+void parallel_for(std::size_t n, int threads, Fn fn) {
+  const std::size_t t = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, threads)));
+  if (t <= 1) {
+    for (std::size_t i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::atomic<std::size_t> next{0};
+  std::vector<std::thread> pool;
+  std::exception_ptr error;
+  std::atomic<bool> failed{false};
+  for (std::size_t k = 0; k < t; ++k) {
+    pool.emplace_back([&] {
+      for (std::size_t i = next++; i < n && !failed; i = next++) {
+        try {
+          fn(i);
+        } catch (...) {
+          if (!failed.exchange(true)) error = std::current_exception();
+        }
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+void ReconstructParams::validate() const {
+  vjtr.validate();
+  bcc.validate();
+  if (threads < 1) throw std::invalid_argument("reconstruct: threads must be >= 1");
+}
+
+FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
+                                const ReconstructParams& params) {
+  FrameReconstruction out;
+  out.instances = LabelImage(frame.depth.width, frame.depth.height, 0);
+  // Final masks; the earlier instance keeps overlapping pixels.
+  std::vector<Instance> owned;
+  owned.reserve(instances.size());
+  for (const auto& inst : instances) {
+    if (!inst.mask.same_size(frame.depth))
+      throw std::invalid_argument("reconstruct: an instance mask differs in size from the frame");
+    if (mask_area(inst.mask) < params.min_mask_pixels) continue;
+    const auto id = static_cast<std::uint16_t>(owned.size() + 1);
+    Instance m = inst;
+    for (std::size_t i = 0; i < m.mask.data.size(); ++i) {
+      if (!m.mask.data[i]) continue;
+      if (out.instances.data[i] == 0) {
+        out.instances.data[i] = id;
+      } else {
+        m.mask.data[i] = 0;
+      }
+    }
+    m.box = mask_bbox(m.mask);
+    owned.push_back(std::move(m));
+  }
+  out.objects.resize(owned.size());
+  std::vector<VjtrResult> vj(owned.size());
+
+  auto t0 = Clock::now();
+  parallel_for(owned.size(), params.threads, [&](std::size_t i) {
+    vj[i] = vjtr(frame, owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr);
+  });
+  out.vjtr_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  parallel_for(owned.size(), params.threads, [&](std::size_t i) {
+    ObjectReconstruction& o = out.objects[i];
+    const Instance& inst = owned[i];
+    o.id = static_cast<std::uint16_t>(i + 1);
+    o.class_id = inst.class_id;
+    o.class_name = inst.class_name;
+    o.score = inst.score;
+    o.box = inst.box;
+    o.w = vj[i].w;
+    o.k = vj[i].k;
+    o.recovered = vj[i].recovered;
+    o.repaired = vj[i].repaired;
+    o.unresolved = vj[i].unresolved;
+    std::vector<Eigen::Vector3f> pts(vj[i].points.size());
+    for (std::size_t j = 0; j < pts.size(); ++j) pts[j] = vj[i].points[j].p;
+    const BccDropResult b = bcc_drop(pts, params.bcc);
+    o.dc = b.dc;
+    o.radius = b.radius;
+    o.points.reserve(b.kept);
+    for (std::size_t j = 0; j < pts.size(); ++j)
+      (b.keep[j] ? o.points : o.dropped).push_back(vj[i].points[j]);
+    if (params.normalize) {
+      std::vector<Eigen::Vector3f> kept(o.points.size());
+      for (std::size_t j = 0; j < kept.size(); ++j) kept[j] = o.points[j].p;
+      const auto nrm = normalize_minmax(kept);  // Eq. (12)-(14)
+      for (std::size_t j = 0; j < kept.size(); ++j) o.points[j].p = nrm[j];
+    }
+  });
+  out.bcc_ms = ms_since(t0);
+  return out;
+}
+
+ColorImage segmented_rgb(const Frame& frame, const LabelImage& instances) {
+  ColorImage out(frame.color.width, frame.color.height);
+  for (std::size_t i = 0; i < out.data.size() && i < instances.data.size(); ++i)
+    if (instances.data[i]) out.data[i] = frame.color.data[i];
+  return out;
+}
+
+}  // namespace objrecon

@@ -1,0 +1,61 @@
+// Runs the method over a recording: read -> segment -> VJTR -> BCC-Drop -> write, with the
+// reader and the writer on their own threads so that I/O overlaps the computation.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "objrecon/core/reconstruct.hpp"
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/segment/segmenter.hpp"
+
+namespace objrecon::pipeline {
+
+/// Milliseconds spent per stage on one frame.
+struct StageTimes {
+  double read = 0, segment = 0, vjtr = 0, bcc_drop = 0, write = 0;
+  [[nodiscard]] double compute() const { return segment + vjtr + bcc_drop; }
+};
+
+struct StageStats {
+  double mean = 0, median = 0;
+};
+
+struct RunSummary {
+  std::size_t frames = 0;
+  std::vector<StageTimes> per_frame;
+  StageStats read, segment, vjtr, bcc_drop, write, compute;
+  double wall_s = 0;           ///< First read to last write.
+  double fps_compute = 0;      ///< 1000 / median(segment + vjtr + bcc_drop).
+  double fps_end_to_end = 0;   ///< frames / wall_s.
+  std::size_t points = 0, dropped = 0;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir;  ///< Created if missing. Empty = write nothing.
+  ReconstructParams recon;
+  std::string segmenter_name;     ///< Recorded in the per-frame JSON.
+  std::size_t max_frames = 0;     ///< 0 = all.
+  std::size_t queue_depth = 3;    ///< Frames buffered between the threads.
+  void validate() const;
+};
+
+/// Called after each frame is written: (frames done, total or 0 when unknown).
+using Progress = std::function<void(std::size_t, std::size_t)>;
+
+/// Runs the whole recording. Throws the first error of any stage (io::IoError names the file).
+/// Every output file is written atomically; summary.json is written last.
+[[nodiscard]] RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmenter,
+                             const RunOptions& options, const Progress& progress = {});
+
+/// The per-frame JSON document (instances, stage_ms, parameters), as written to FID.json.
+[[nodiscard]] std::string frame_json(const Frame& frame, const FrameReconstruction& rec,
+                                     const StageTimes& t, const RunOptions& options);
+
+/// Median of a sample (0 for an empty one).
+[[nodiscard]] double median(std::vector<double> v);
+
+}  // namespace objrecon::pipeline

@@ -1,0 +1,290 @@
+#include "objrecon/pipeline/runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/cloud_io.hpp"
+#include "objrecon/io/image_io.hpp"
+
+namespace objrecon::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// A bounded blocking queue; close() wakes every waiter.
+template <typename T>
+class Channel {
+ public:
+  explicit Channel(std::size_t cap) : cap_(std::max<std::size_t>(1, cap)) {}
+  bool push(T v) {
+    std::unique_lock<std::mutex> lk(m_);
+    not_full_.wait(lk, [&] { return q_.size() < cap_ || closed_; });
+    if (closed_) return false;
+    q_.push_back(std::move(v));
+    not_empty_.notify_one();
+    return true;
+  }
+  std::optional<T> pop() {
+    std::unique_lock<std::mutex> lk(m_);
+    not_empty_.wait(lk, [&] { return !q_.empty() || closed_; });
+    if (q_.empty()) return std::nullopt;
+    T v = std::move(q_.front());
+    q_.pop_front();
+    not_full_.notify_one();
+    return v;
+  }
+  void close() {
+    std::lock_guard<std::mutex> lk(m_);
+    closed_ = true;
+    not_empty_.notify_all();
+    not_full_.notify_all();
+  }
+
+ private:
+  std::size_t cap_;
+  std::deque<T> q_;
+  bool closed_ = false;
+  std::mutex m_;
+  std::condition_variable not_empty_, not_full_;
+};
+
+struct ReadItem {
+  Frame frame;
+  StageTimes t;
+};
+
+struct WriteItem {
+  Frame frame;
+  FrameReconstruction rec;
+  StageTimes t;
+};
+
+/// Records the first error raised on any thread.
+class ErrorSlot {
+ public:
+  void set(std::exception_ptr e) {
+    std::lock_guard<std::mutex> lk(m_);
+    if (!e_) e_ = e;
+  }
+  void rethrow() {
+    std::lock_guard<std::mutex> lk(m_);
+    if (e_) std::rethrow_exception(e_);
+  }
+
+ private:
+  std::mutex m_;
+  std::exception_ptr e_;
+};
+
+StageStats stats(const std::vector<StageTimes>& v, double (*get)(const StageTimes&)) {
+  std::vector<double> x;
+  x.reserve(v.size());
+  double sum = 0;
+  for (const auto& t : v) {
+    x.push_back(get(t));
+    sum += x.back();
+  }
+  return {v.empty() ? 0.0 : sum / static_cast<double>(v.size()), median(x)};
+}
+
+json params_json(const RunOptions& o) {
+  const auto& v = o.recon.vjtr;
+  const auto& b = o.recon.bcc;
+  return json{
+      {"segmenter", o.segmenter_name},
+      {"points", to_string(v.selection)},
+      {"stride", v.stride},
+      {"depth", to_string(v.depth)},
+      {"recovery_radius_px", v.recovery_radius},
+      {"band_px", v.band_px},
+      {"support_radius_px", v.support_radius},
+      {"tol_abs_m", v.tol_abs_m},
+      {"tol_sigma", v.tol_sigma},
+      {"noise_coeff_per_m", v.noise_coeff},
+      {"bcc", to_string(b.mode)},
+      {"bcc_neighbor_fraction", b.neighbor_fraction},
+      {"bcc_lambda", b.lambda},
+      {"bcc_gap_min_m", b.gap_min_m},
+      {"bcc_gap_dc_factor", b.gap_dc_factor},
+      {"normalize", o.recon.normalize},
+      {"threads", o.recon.threads},
+  };
+}
+
+json times_json(const StageTimes& t) {
+  return json{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
+}
+
+}  // namespace
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t h = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  if (v.size() % 2 == 1) return v[h];
+  const double hi = v[h];
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h)));
+}
+
+void RunOptions::validate() const {
+  recon.validate();
+  if (queue_depth == 0) throw std::invalid_argument("run: queue_depth must be >= 1");
+}
+
+std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const StageTimes& t,
+                       const RunOptions& options) {
+  json inst = json::array();
+  for (const auto& o : rec.objects) {
+    inst.push_back({{"id", o.id},
+                    {"class_id", o.class_id},
+                    {"class_name", o.class_name},
+                    {"score", o.score},
+                    {"bbox", {o.box.u0, o.box.v0, o.box.u1, o.box.v1}},
+                    {"w", o.w},
+                    {"k", o.k},
+                    {"kept", o.points.size()},
+                    {"dropped", o.dropped.size()},
+                    {"recovered", o.recovered},
+                    {"repaired", o.repaired},
+                    {"unresolved", o.unresolved},
+                    {"bcc_dc_m", o.dc},
+                    {"bcc_radius_m", o.radius}});
+  }
+  json j{{"frame", frame.id},
+         {"index", frame.index},
+         {"width", frame.depth.width},
+         {"height", frame.depth.height},
+         {"intrinsics",
+          {{"fx", frame.intrinsics.fx}, {"fy", frame.intrinsics.fy}, {"cx", frame.intrinsics.cx},
+           {"cy", frame.intrinsics.cy}, {"skew", frame.intrinsics.skew}}},
+         {"units", options.recon.normalize ? "normalized" : "metres"},
+         {"instances", inst},
+         {"stage_ms", times_json(t)},
+         {"parameters", params_json(options)}};
+  return j.dump(2) + "\n";
+}
+
+RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmenter,
+               const RunOptions& options, const Progress& progress) {
+  options.validate();
+  const bool write = !options.out_dir.empty();
+  if (write) std::filesystem::create_directories(options.out_dir);
+  const std::size_t total = std::min(source.size().value_or(0),
+                                     options.max_frames ? options.max_frames : SIZE_MAX);
+  Channel<ReadItem> to_compute(options.queue_depth);
+  Channel<WriteItem> to_write(options.queue_depth);
+  ErrorSlot error;
+  RunSummary sum;
+  std::mutex sum_m;
+
+  const auto t_start = Clock::now();
+  std::thread reader([&] {
+    try {
+      for (std::size_t n = 0; options.max_frames == 0 || n < options.max_frames; ++n) {
+        const auto t0 = Clock::now();
+        std::optional<Frame> f = source.next();
+        if (!f) break;
+        ReadItem item{std::move(*f), {}};
+        item.t.read = ms_since(t0);
+        if (!to_compute.push(std::move(item))) break;
+      }
+    } catch (...) {
+      error.set(std::current_exception());
+    }
+    to_compute.close();
+  });
+  std::thread writer([&] {
+    try {
+      while (auto item = to_write.pop()) {
+        const auto t0 = Clock::now();
+        if (write) {
+          std::vector<ObjectPoint> pts;
+          for (const auto& o : item->rec.objects) pts.insert(pts.end(), o.points.begin(), o.points.end());
+          const std::string& id = item->frame.id;
+          io::write_ply(options.out_dir / (id + ".ply"), pts);
+          io::write_label_png16(options.out_dir / (id + "-instances.png"), item->rec.instances);
+          item->t.write = ms_since(t0);
+          io::write_text_atomic(options.out_dir / (id + ".json"),
+                                frame_json(item->frame, item->rec, item->t, options));
+        }
+        item->t.write = ms_since(t0);
+        std::size_t done = 0;
+        {
+          std::lock_guard<std::mutex> lk(sum_m);
+          sum.per_frame.push_back(item->t);
+          for (const auto& o : item->rec.objects) {
+            sum.points += o.points.size();
+            sum.dropped += o.dropped.size();
+          }
+          done = sum.per_frame.size();
+        }
+        if (progress) progress(done, total);
+      }
+    } catch (...) {
+      error.set(std::current_exception());
+      to_write.close();
+      to_compute.close();
+    }
+  });
+
+  try {
+    while (auto item = to_compute.pop()) {
+      auto t0 = Clock::now();
+      std::vector<Instance> inst = segmenter.segment(item->frame);
+      item->t.segment = ms_since(t0);
+      FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
+      item->t.vjtr = rec.vjtr_ms;
+      item->t.bcc_drop = rec.bcc_ms;
+      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t})) break;
+    }
+  } catch (...) {
+    error.set(std::current_exception());
+    to_compute.close();
+  }
+  to_write.close();
+  reader.join();
+  writer.join();
+  error.rethrow();
+
+  sum.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  sum.frames = sum.per_frame.size();
+  sum.read = stats(sum.per_frame, [](const StageTimes& t) { return t.read; });
+  sum.segment = stats(sum.per_frame, [](const StageTimes& t) { return t.segment; });
+  sum.vjtr = stats(sum.per_frame, [](const StageTimes& t) { return t.vjtr; });
+  sum.bcc_drop = stats(sum.per_frame, [](const StageTimes& t) { return t.bcc_drop; });
+  sum.write = stats(sum.per_frame, [](const StageTimes& t) { return t.write; });
+  sum.compute = stats(sum.per_frame, [](const StageTimes& t) { return t.compute(); });
+  sum.fps_compute = sum.compute.median > 0 ? 1000.0 / sum.compute.median : 0.0;
+  sum.fps_end_to_end = sum.wall_s > 0 ? static_cast<double>(sum.frames) / sum.wall_s : 0.0;
+  if (write) {
+    auto st = [](const StageStats& s) { return json{{"mean", s.mean}, {"median", s.median}}; };
+    json j{{"frames", sum.frames},
+           {"source", source.description()},
+           {"stage_ms",
+            {{"read", st(sum.read)}, {"segment", st(sum.segment)}, {"vjtr", st(sum.vjtr)},
+             {"bcc_drop", st(sum.bcc_drop)}, {"write", st(sum.write)}, {"compute", st(sum.compute)}}},
+           {"fps_compute", sum.fps_compute},
+           {"fps_end_to_end", sum.fps_end_to_end},
+           {"wall_s", sum.wall_s},
+           {"points", sum.points},
+           {"dropped", sum.dropped},
+           {"parameters", params_json(options)}};
+    io::write_text_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");
+  }
+  return sum;
+}
+
+}  // namespace objrecon::pipeline
