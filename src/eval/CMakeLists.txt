@@ -1,7 +1,14 @@
 # objrecon::eval: metrics against posed meshes. Sits above core and io.
+find_package(nlohmann_json 3 REQUIRED)
+
 add_library(objrecon_eval
+  distance_transform.cpp
   metrics.cpp
+  recon_reader.cpp
+  report.cpp
+  evaluate.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
 target_include_directories(objrecon_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(objrecon_eval PUBLIC objrecon::core objrecon::io PRIVATE objrecon_warnings)
+target_link_libraries(objrecon_eval PUBLIC objrecon::core objrecon::io
+                      PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)

@@ -1,0 +1,138 @@
+#include "objrecon/eval/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace objrecon::eval {
+
+namespace {
+
+using nlohmann::json;
+
+std::string fmt(double x, int decimals) {
+  if (!std::isfinite(x)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+  return buf;
+}
+
+json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+/// Stage-time columns: the paper's three first (when present), then any others by name.
+std::vector<std::string> stage_columns(const EvalReport& r) {
+  std::set<std::string> all;
+  for (const auto& o : r.objects) {
+    for (const auto& kv : o.stage_ms) all.insert(kv.first);
+  }
+  for (const auto& kv : r.stage_ms) all.insert(kv.first);
+  std::vector<std::string> cols;
+  for (const char* k : {"segment", "vjtr", "bcc_drop"}) {
+    if (all.erase(k)) cols.emplace_back(k);
+  }
+  cols.insert(cols.end(), all.begin(), all.end());
+  return cols;
+}
+
+std::string md_row(const ObjectRow& o, const std::vector<std::string>& stages) {
+  std::ostringstream os;
+  os << "| " << o.name << " | " << fmt(o.w, 1) << " | " << fmt(o.k, 1) << " | " << fmt(o.seg_abs_mm, 2) << " | "
+     << fmt(o.seg_rel_pct, 2) << " | " << fmt(o.p2s_mean_mm, 2) << " / " << fmt(o.p2s_median_mm, 2) << " / "
+     << fmt(o.p2s_p95_mm, 2) << " | " << fmt(o.far_pct, 1) << " | " << fmt(o.coverage_pct, 1) << " | "
+     << fmt(o.iou, 3) << " |";
+  for (const auto& s : stages) {
+    const auto it = o.stage_ms.find(s);
+    os << " " << (it == o.stage_ms.end() ? "-" : fmt(it->second, 2)) << " |";
+  }
+  return os.str();
+}
+
+json row_json(const ObjectRow& o) {
+  json j = {{"class_id", o.class_id},
+            {"name", o.name},
+            {"frames", o.frames},
+            {"matched_frames", o.matched},
+            {"w", num(o.w)},
+            {"k", num(o.k)},
+            {"pairs", o.pairs},
+            {"seg_abs_mm", num(o.seg_abs_mm)},
+            {"seg_rel_pct", num(o.seg_rel_pct)},
+            {"points", o.points},
+            {"p2s_mean_mm", num(o.p2s_mean_mm)},
+            {"p2s_median_mm", num(o.p2s_median_mm)},
+            {"p2s_p95_mm", num(o.p2s_p95_mm)},
+            {"far_pct", num(o.far_pct)},
+            {"coverage_pct", num(o.coverage_pct)},
+            {"iou", num(o.iou)}};
+  json t = json::object();
+  for (const auto& [k, v] : o.stage_ms) t[k] = num(v);
+  j["stage_ms"] = t;
+  return j;
+}
+
+}  // namespace
+
+std::string EvalReport::to_markdown() const {
+  const std::vector<std::string> stages = stage_columns(*this);
+  std::ostringstream os;
+  os << "| Object | m (=w) | k | mean \\|L-L_gt\\| (mm) | Err (%) | p2s mean / median / p95 (mm) | >"
+     << fmt(params.far_threshold_m * 1000, 0) << " mm (%) | coverage (%) | IoU |";
+  for (const auto& s : stages) os << " T_" << s << " (ms) |";
+  os << "\n|---|---:|---:|---:|---:|---:|---:|---:|---:|";
+  for (std::size_t i = 0; i < stages.size(); ++i) os << "---:|";
+  os << "\n";
+  for (const auto& o : objects) os << md_row(o, stages) << "\n";
+  if (!objects.empty()) {
+    ObjectRow m = mean;
+    m.name = "**Mean**";
+    os << md_row(m, stages) << "\n";
+  }
+  os << "\nFrames evaluated: " << frames_evaluated << " (" << frames_without_recon
+     << " scene frames without reconstruction); segments: " << mean.pairs << " (J = " << params.pairs
+     << " per object and frame, seed " << params.seed << ", ends within " << fmt(params.contour_band_px, 1)
+     << " px of the contour, L_gt >= " << fmt(params.min_gt_length_m * 1000, 0) << " mm); points: " << mean.points
+     << "; unmatched predictions: " << unmatched_predictions << " (match at IoU >= " << fmt(params.match_iou, 2)
+     << "); coverage radius " << fmt(params.coverage_radius_px, 1) << " px.\n";
+  return os.str();
+}
+
+std::string EvalReport::to_json() const {
+  json j;
+  j["scene"] = scene;
+  j["recon"] = recon;
+  j["params"] = {{"pairs", params.pairs},
+                 {"seed", params.seed},
+                 {"contour_band_px", params.contour_band_px},
+                 {"min_gt_length_m", params.min_gt_length_m},
+                 {"max_tries_per_pair", params.max_tries_per_pair},
+                 {"match_iou", params.match_iou},
+                 {"coverage_radius_px", params.coverage_radius_px},
+                 {"far_threshold_m", params.far_threshold_m}};
+  j["frames_evaluated"] = frames_evaluated;
+  j["frames_without_recon"] = frames_without_recon;
+  j["unmatched_predictions"] = unmatched_predictions;
+  j["objects"] = json::array();
+  for (const auto& o : objects) j["objects"].push_back(row_json(o));
+  j["mean"] = row_json(mean);
+  json t = json::object();
+  for (const auto& [k, v] : stage_ms) t[k] = num(v);
+  j["stage_ms"] = t;
+  j["frames"] = json::array();
+  for (const auto& f : per_frame) {
+    j["frames"].push_back({{"frame", f.frame_id},
+                           {"class_id", f.class_id},
+                           {"pred_id", f.pred_id},
+                           {"iou", num(f.iou)},
+                           {"pairs", f.pairs},
+                           {"seg_abs_mm", num(f.seg_abs_mm)},
+                           {"seg_rel_pct", num(f.seg_rel_pct)},
+                           {"points", f.points},
+                           {"p2s_mean_mm", num(f.p2s_mean_mm)},
+                           {"coverage_pct", num(f.coverage_pct)}});
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace objrecon::eval
