@@ -36,7 +36,7 @@ std::map<std::string, double> stage_times(const json& j) {
   return out;
 }
 
-std::vector<ReconInstance> parse_meta(const std::filesystem::path& path, std::map<std::string, double>& frame_ms) {
+std::vector<ReconInstance> parse_meta(const std::filesystem::path& path, ReconFrame& frame) {
   json j;
   try {
     j = json::parse(io::read_file_bytes(path));
@@ -46,7 +46,15 @@ std::vector<ReconInstance> parse_meta(const std::filesystem::path& path, std::ma
   if (!j.is_object() || !j.contains("instances") || !j["instances"].is_array()) {
     throw io::IoError(path.string() + ": no \"instances\" array");
   }
-  frame_ms = stage_times(j);
+  frame.stage_ms = stage_times(j);
+  if (const auto u = j.find("units"); u != j.end()) {
+    if (!u->is_string()) throw io::IoError(path.string() + ": \"units\" is not a string");
+    frame.units = u->get<std::string>();
+  }
+  if (frame.units != "metres") {
+    throw io::IoError(path.string() + ": points are in units \"" + frame.units +
+                      "\"; metric evaluation needs \"metres\" (run without --normalize)");
+  }
   std::vector<ReconInstance> out;
   for (const auto& e : j["instances"]) {
     if (!e.is_object() || !e.contains("id") || !e["id"].is_number_integer() || e["id"].get<long long>() < 1 ||
@@ -76,7 +84,7 @@ bool has_recon_frame(const std::filesystem::path& dir, const std::string& frame_
 
 ReconFrame read_recon_frame(const std::filesystem::path& dir, const std::string& frame_id, int width, int height) {
   ReconFrame f;
-  f.meta = parse_meta(file_of(dir, frame_id, ".json"), f.stage_ms);
+  f.meta = parse_meta(file_of(dir, frame_id, ".json"), f);
   const auto png = file_of(dir, frame_id, "-instances.png");
   f.instances = io::read_label_png16(png);
   if (!f.instances.same_size(width, height)) {

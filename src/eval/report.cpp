@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 namespace objrecon::eval {
@@ -21,18 +20,14 @@ std::string fmt(double x, int decimals) {
 
 json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-/// Stage-time columns: the paper's three first (when present), then any others by name.
+/// Stage-time columns of Table 4 (segment, vjtr, bcc_drop), those that the frames have.
 std::vector<std::string> stage_columns(const EvalReport& r) {
-  std::set<std::string> all;
-  for (const auto& o : r.objects) {
-    for (const auto& kv : o.stage_ms) all.insert(kv.first);
-  }
-  for (const auto& kv : r.stage_ms) all.insert(kv.first);
   std::vector<std::string> cols;
   for (const char* k : {"segment", "vjtr", "bcc_drop"}) {
-    if (all.erase(k)) cols.emplace_back(k);
+    bool any = r.stage_ms.count(k) > 0;
+    for (const auto& o : r.objects) any = any || o.stage_ms.count(k) > 0;
+    if (any) cols.emplace_back(k);
   }
-  cols.insert(cols.end(), all.begin(), all.end());
   return cols;
 }
 

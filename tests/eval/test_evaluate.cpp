@@ -2,7 +2,7 @@
 // (exact, scaled, with an extra blob) give known metrics.
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <system_error>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -19,14 +19,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path fresh_dir(const std::string& tag) {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path d = fs::temp_directory_path() /
-                     ("objrecon_eval_" + std::string(info->name()) + "_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// A fresh temporary folder, removed again when the test ends (pass or fail).
+struct TempDir {
+  fs::path path;
+  explicit TempDir(const std::string& tag) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = fs::temp_directory_path() /
+           ("objrecon_eval_" + std::string(info->name()) + "_" + tag + "_" + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+};
 
 io::SourceOptions scene() {
   io::SourceOptions o;
@@ -52,7 +61,8 @@ void write_fake_recon(const fs::path& dir, std::size_t frames, float scale) {
     LabelImage inst(fr.depth.width, fr.depth.height, 0);
     std::vector<ObjectPoint> pts;
     nlohmann::json meta = {{"instances", nlohmann::json::array()},
-                           {"stage_ms", {{"segment", 3.0}, {"vjtr", 2.0}, {"bcc_drop", 1.0}}}};
+                           {"units", "metres"},
+                           {"stage_ms", {{"read", 9.0}, {"segment", 3.0}, {"vjtr", 2.0}, {"bcc_drop", 1.0}}}};
     for (std::size_t i = 0; i < fr.gt_poses.size(); ++i) {
       const auto id = static_cast<std::uint16_t>(20 + i);
       for (int v = 0; v < inst.height; ++v) {
@@ -84,7 +94,8 @@ EvalParams default_params() { return {}; }
 
 TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
-  const fs::path dir = fresh_dir("exact");
+  const TempDir tmp("exact");
+  const fs::path& dir = tmp.path;
   write_fake_recon(dir, 2, 1.0f);
   std::size_t calls = 0, last_done = 0, last_total = 0;
   const EvalReport r = evaluate(scene(), dir, default_params(), [&](std::size_t d, std::size_t t) {
@@ -125,17 +136,19 @@ TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
   EXPECT_NE(md.find("| 004_sugar_box |"), std::string::npos);
   EXPECT_NE(md.find("| **Mean** |"), std::string::npos);
   EXPECT_NE(md.find("T_bcc_drop (ms)"), std::string::npos);
+  EXPECT_EQ(md.find("T_read"), std::string::npos);  // only the stages of Table 4
+  EXPECT_DOUBLE_EQ(r.stage_ms.at("read"), 9.0);
   const auto j = nlohmann::json::parse(r.to_json());
   EXPECT_EQ(j["objects"].size(), 4u);
   EXPECT_EQ(j["frames"].size(), 8u);
   EXPECT_EQ(j["frames_evaluated"], 2);
   EXPECT_NEAR(j["mean"]["coverage_pct"].get<double>(), 100.0, 1e-12);
-  fs::remove_all(dir);
 }
 
 TEST(EvaluateRealData, ScaledPointsGiveThatRelativeSegmentError) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
-  const fs::path dir = fresh_dir("scaled");
+  const TempDir tmp("scaled");
+  const fs::path& dir = tmp.path;
   write_fake_recon(dir, 1, 1.02f);
   const EvalReport r = evaluate(scene(), dir, default_params());
   ASSERT_EQ(r.objects.size(), 4u);
@@ -148,18 +161,19 @@ TEST(EvaluateRealData, ScaledPointsGiveThatRelativeSegmentError) {
     EXPECT_EQ(o.coverage_pct, 100.0);
   }
   EXPECT_NEAR(r.mean.seg_rel_pct, 2.0, 1e-3);
-  fs::remove_all(dir);
 }
 
 TEST(EvaluateRealData, BadInputsThrowWithTheFileName) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
   EXPECT_THROW((void)evaluate(scene(), "/nonexistent/recon", default_params()), io::IoError);
-  const fs::path empty = fresh_dir("empty");
+  const TempDir tmp_empty("empty");
+  const fs::path& empty = tmp_empty.path;
   EXPECT_THROW((void)evaluate(scene(), empty, default_params()), std::runtime_error);
   EvalParams bad;
   bad.pairs = 3;
   EXPECT_THROW((void)evaluate(scene(), empty, bad), std::invalid_argument);
-  const fs::path corrupt = fresh_dir("corrupt");
+  const TempDir tmp_corrupt("corrupt");
+  const fs::path& corrupt = tmp_corrupt.path;
   write_fake_recon(corrupt, 1, 1.0f);
   io::write_text_atomic(corrupt / "000001.json", "{\"instances\": [");
   try {
@@ -168,11 +182,16 @@ TEST(EvaluateRealData, BadInputsThrowWithTheFileName) {
   } catch (const io::IoError& e) {
     EXPECT_NE(std::string(e.what()).find("000001.json"), std::string::npos) << e.what();
   }
+  io::write_text_atomic(corrupt / "000001.json", "{\"instances\": [], \"units\": \"normalized\"}");
+  try {
+    (void)evaluate(scene(), corrupt, default_params());
+    ADD_FAILURE() << "no exception";
+  } catch (const io::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("normalized"), std::string::npos) << e.what();
+  }
   fs::remove(corrupt / "000001.ply");
   io::write_text_atomic(corrupt / "000001.json", "{\"instances\": []}");
   EXPECT_THROW((void)evaluate(scene(), corrupt, default_params()), io::IoError);
-  fs::remove_all(empty);
-  fs::remove_all(corrupt);
 }
 
 }  // namespace

@@ -32,14 +32,16 @@ struct ReconFrame {
   LabelImage instances;                    ///< FID-instances.png (16-bit instance id per pixel).
   std::vector<ReconInstance> meta;         ///< FID.json "instances".
   std::map<std::string, double> stage_ms;  ///< FID.json "stage_ms" (e.g. segment, vjtr, bcc_drop).
+  std::string units = "metres";            ///< FID.json "units" ("metres" when absent).
 };
 
 /// Whether `dir` holds FID.json for `frame_id` (the file the other two are checked against).
 [[nodiscard]] bool has_recon_frame(const std::filesystem::path& dir, const std::string& frame_id);
 
 /// Reads the three files of one frame. Throws io::IoError naming the file for a missing or
-/// corrupt file, JSON without an "instances" array, or a point whose pixel lies outside the
-/// instance image; throws when the instance image is not width x height.
+/// corrupt file, JSON without an "instances" array, "units" other than "metres" (normalised
+/// Eq. (12)-(14) output cannot be compared with metric ground truth), an instance image that is
+/// not width x height, or a point whose pixel lies outside it.
 [[nodiscard]] ReconFrame read_recon_frame(const std::filesystem::path& dir, const std::string& frame_id,
                                           int width, int height);
 

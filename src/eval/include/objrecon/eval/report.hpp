@@ -62,6 +62,7 @@ struct EvalReport {
   std::map<std::string, double> stage_ms;  ///< Mean FID.json "stage_ms" over frames, ms.
 
   /// Table in the form of Table 4, one row per object and a Mean row, then a summary line.
+  /// Stage times shown: segment, vjtr and bcc_drop (all stages are in to_json).
   [[nodiscard]] std::string to_markdown() const;
   /// Everything above as a JSON document (NaN -> null).
   [[nodiscard]] std::string to_json() const;
