@@ -1,6 +1,7 @@
 # objrecon::core: value types and algorithms. Eigen only; never links a viewer, a DNN runtime or OpenCV.
 add_library(objrecon_core
   types.cpp
+  mesh.cpp
   rasterizer.cpp
   mesh_distance.cpp
 )

@@ -1,13 +1,44 @@
 # objrecon::io: frame sources and writers. Sits above core.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(nlohmann_json 3 REQUIRED)
+
+# OpenCV (core, imgproc, imgcodecs) as one global interface target. Uses OpenCVConfig.cmake when
+# installed (libopencv-dev); otherwise falls back to the headers and libraries of the -dev
+# component packages, which ship no CMake config.
+add_library(objrecon_io_opencv INTERFACE)
+find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs)
+if(OpenCV_FOUND)
+  target_include_directories(objrecon_io_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(objrecon_io_opencv INTERFACE ${OpenCV_LIBS})
+else()
+  find_path(OBJRECON_OPENCV_INCLUDE_DIR NAMES opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  target_include_directories(objrecon_io_opencv SYSTEM INTERFACE ${OBJRECON_OPENCV_INCLUDE_DIR})
+  foreach(c imgcodecs imgproc core)
+    find_library(OBJRECON_OPENCV_${c}_LIBRARY NAMES opencv_${c} REQUIRED)
+    target_link_libraries(objrecon_io_opencv INTERFACE ${OBJRECON_OPENCV_${c}_LIBRARY})
+  endforeach()
+  message(STATUS "objrecon::io: OpenCVConfig.cmake not found, using ${OBJRECON_OPENCV_INCLUDE_DIR}")
+endif()
+
+# libmatio, likewise (tests use it to write .mat fixtures).
 find_library(MATIO_LIBRARY NAMES matio REQUIRED)
 find_path(MATIO_INCLUDE_DIR NAMES matio.h REQUIRED)
+add_library(objrecon_io_matio INTERFACE)
+target_include_directories(objrecon_io_matio SYSTEM INTERFACE ${MATIO_INCLUDE_DIR})
+target_link_libraries(objrecon_io_matio INTERFACE ${MATIO_LIBRARY})
 
 add_library(objrecon_io
-  formats.cpp
+  atomic_file.cpp
+  cloud_io.cpp
+  folder_source.cpp
+  frame_source.cpp
+  image_io.cpp
+  intrinsics_io.cpp
+  mesh_io.cpp
+  tum_source.cpp
+  ycbv_meta.cpp
+  ycbv_source.cpp
 )
 add_library(objrecon::io ALIAS objrecon_io)
-target_include_directories(objrecon_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${MATIO_INCLUDE_DIR})
-target_link_libraries(objrecon_io PUBLIC objrecon::core PRIVATE ${OpenCV_LIBS} ${MATIO_LIBRARY}
-                      nlohmann_json::nlohmann_json objrecon_warnings)
+target_include_directories(objrecon_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(objrecon_io PUBLIC objrecon::core
+                      PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)

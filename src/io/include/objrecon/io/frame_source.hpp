@@ -35,6 +35,10 @@ struct SourceOptions {
   std::string tum_intrinsics;
   /// TUM: the largest |t_rgb - t_depth| accepted when associating, seconds.
   double tum_max_dt = 0.020;
+
+  /// Throws std::invalid_argument unless depth_scale is finite and > 0 and tum_max_dt is finite
+  /// and >= 0. open_source calls it.
+  void validate() const;
 };
 
 /// A recording of frames, read in order. Not thread-safe: use one source per thread.
@@ -43,9 +47,11 @@ class FrameSource {
   virtual ~FrameSource() = default;
   /// Number of frames; std::nullopt for a live stream.
   [[nodiscard]] virtual std::optional<std::size_t> size() const = 0;
-  /// The next frame, or std::nullopt at the end. Throws IoError on bad input.
+  /// The next frame, or std::nullopt at the end. Throws IoError on bad input; the read position
+  /// still moves past that frame, so a caller may report it and go on.
   [[nodiscard]] virtual std::optional<Frame> next() = 0;
-  /// Moves the read position of a recording; throws std::logic_error on a live source.
+  /// Moves the read position of a recording (index == size() means "at the end"); throws
+  /// std::out_of_range beyond that and std::logic_error on a live source.
   virtual void seek(std::size_t index) = 0;
   /// Human-readable description, e.g. "YCB-Video scene ../shared/data/ycbv/0001 (20 frames)".
   [[nodiscard]] virtual std::string description() const = 0;
@@ -55,8 +61,20 @@ class FrameSource {
   [[nodiscard]] virtual std::optional<std::filesystem::path> models_dir() const { return {}; }
 };
 
-/// Detects the format of `path` (YCB-Video: *-color.png with *-meta.mat; TUM: rgb.txt and
-/// depth.txt; folder: color/ and depth/). Throws IoError naming the path when none fits.
+/// Detects the format of `path` (TUM: rgb.txt and depth.txt; folder: color/ and depth/;
+/// YCB-Video: *-color.png with *-meta.mat). Throws IoError naming the path when it is not a
+/// folder or none fits.
+///
+/// YCB-Video scene: frames NNNNNN-{color,depth,meta}.{png,png,mat}, optional NNNNNN-label.png
+/// (class id per pixel, 8 or 16 bit -> Frame::gt_label). Intrinsics, depth factor and poses come
+/// from meta.mat (see ycbv_meta.hpp). Class names are the sorted sub-folders of <scene>/models,
+/// else <scene>/../models. Frame id = NNNNNN.
+/// TUM RGB-D: "timestamp path" lines in rgb.txt / depth.txt ('#' = comment); each rgb frame takes
+/// the nearest depth frame within tum_max_dt, unmatched rgb frames are skipped. Depth / 5000.
+/// Frame id = the rgb timestamp as written.
+/// Folder: color/ and depth/ images paired by file stem (sorted by stem; a colour image without
+/// depth is an error, extra depth images are ignored), intrinsics.json (Open3D layout, see
+/// intrinsics_io.hpp) required. Depth: 16-bit / depth_scale or 32-bit float metres.
 [[nodiscard]] Format detect_format(const std::filesystem::path& path);
 
 /// Opens a source. Throws IoError (missing folder, no frames, bad intrinsics, ...).

@@ -1,0 +1,178 @@
+#include "objrecon/io/image_io.hpp"
+
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/frame_source.hpp"
+
+namespace objrecon::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+static_assert(sizeof(Rgb8) == 3, "Rgb8 must be tightly packed to wrap it in a cv::Mat");
+
+[[noreturn]] void fail(const fs::path& path, const std::string& what) {
+  throw IoError(path.string() + ": " + what);
+}
+
+std::string type_name(const cv::Mat& m) {
+  static const char* const depths[] = {"8-bit unsigned", "8-bit signed",  "16-bit unsigned",
+                                       "16-bit signed",  "32-bit signed", "32-bit float",
+                                       "64-bit float",   "16-bit float"};
+  const int d = m.depth();
+  std::string s = (d >= 0 && d < 8) ? depths[d] : "unknown";
+  s += ", " + std::to_string(m.channels()) + " channel" + (m.channels() == 1 ? "" : "s");
+  return s;
+}
+
+/// Walks the chunk list of a PNG so that a truncated file is reported by us (libpng would print
+/// to stderr before failing). Leaves content errors (CRC, bad zlib data) to the decoder.
+void check_png_chunks(const fs::path& path, const std::string& bytes) {
+  static const char kSignature[] = "\x89PNG\r\n\x1a\n";
+  if (bytes.size() < 8 || bytes.compare(0, 8, kSignature, 8) != 0) return;  // not a PNG
+  std::size_t pos = 8;
+  while (pos + 8 <= bytes.size()) {
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
+    const std::size_t len =
+        (std::size_t{p[0]} << 24) | (std::size_t{p[1]} << 16) | (std::size_t{p[2]} << 8) | p[3];
+    const std::string type(bytes.data() + pos + 4, 4);
+    if (len > bytes.size() - pos - 8 || bytes.size() - pos - 8 - len < 4) {
+      fail(path, "truncated PNG (chunk '" + type + "' runs past the end of the file)");
+    }
+    if (type == "IEND") return;
+    pos += 12 + len;
+  }
+  fail(path, "truncated PNG (no IEND chunk)");
+}
+
+/// Decodes an image file. The bytes are read by us so that a missing file, an unreadable file and
+/// a corrupt file give distinct messages (and OpenCV never prints).
+cv::Mat decode(const fs::path& path, int flags) {
+  const std::string bytes = read_file_bytes(path);
+  if (bytes.empty()) fail(path, "file is empty");
+  check_png_chunks(path, bytes);
+  const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+  cv::Mat img;
+  try {
+    img = cv::imdecode(buf, flags);
+  } catch (const cv::Exception& e) {
+    fail(path, std::string("cannot decode image: ") + e.what());
+  }
+  if (img.empty()) fail(path, "cannot decode image (corrupt or unsupported format)");
+  return img;
+}
+
+template <typename T>
+cv::Mat wrap(Image<T>& img, int type) {
+  return cv::Mat(img.height, img.width, type, img.data.data());
+}
+
+void encode_and_write(const fs::path& path, const cv::Mat& img, const std::vector<int>& params) {
+  std::vector<uchar> buf;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", img, buf, params);
+  } catch (const cv::Exception& e) {
+    fail(path, std::string("cannot encode PNG: ") + e.what());
+  }
+  if (!ok) fail(path, "cannot encode PNG");
+  write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+
+LabelImage to_labels(const fs::path& path, const cv::Mat& m, bool allow8) {
+  const bool ok_type = m.type() == CV_16UC1 || (allow8 && m.type() == CV_8UC1);
+  if (!ok_type) {
+    fail(path, "label image must be single-channel " +
+                   std::string(allow8 ? "8- or 16-bit" : "16-bit") + " unsigned, got " +
+                   type_name(m));
+  }
+  LabelImage out(m.cols, m.rows);
+  cv::Mat dst = wrap(out, CV_16UC1);
+  m.convertTo(dst, CV_16U);  // one pass; a no-op copy for 16-bit input
+  return out;
+}
+
+}  // namespace
+
+ColorImage read_color(const fs::path& path) {
+  const cv::Mat m = decode(path, cv::IMREAD_COLOR);
+  if (m.type() != CV_8UC3) fail(path, "expected an 8-bit colour image, got " + type_name(m));
+  ColorImage out(m.cols, m.rows);
+  cv::Mat dst = wrap(out, CV_8UC3);
+  cv::cvtColor(m, dst, cv::COLOR_BGR2RGB);  // one pass, into our buffer
+  return out;
+}
+
+DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted) {
+  if (!(std::isfinite(scale) && scale > 0)) {
+    throw std::invalid_argument("read_depth: depth scale must be finite and positive");
+  }
+  const cv::Mat m = decode(path, cv::IMREAD_UNCHANGED);
+  const bool allow_float = accepted == DepthEncoding::Uint16OrFloat32;
+  const std::string expected = allow_float ? "16-bit unsigned or 32-bit float" : "16-bit unsigned";
+  if (m.channels() != 1)
+    fail(path, "depth must be a single-channel " + expected + " image, got " + type_name(m));
+  DepthImage out(m.cols, m.rows);
+  cv::Mat dst = wrap(out, CV_32FC1);
+  if (m.type() == CV_16UC1) {
+    m.convertTo(dst, CV_32F, 1.0 / scale);
+  } else if (allow_float && m.type() == CV_32FC1) {
+    for (int v = 0; v < m.rows; ++v) {
+      const float* src = m.ptr<float>(v);
+      float* row = out.data.data() + out.index(0, v);
+      for (int u = 0; u < m.cols; ++u)
+        row[u] = (std::isfinite(src[u]) && src[u] > 0.0f) ? src[u] : 0.0f;
+    }
+  } else {
+    fail(path, "depth must be " + expected + ", got " + type_name(m));
+  }
+  return out;
+}
+
+LabelImage read_label_png(const fs::path& path) {
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED), true);
+}
+
+LabelImage read_label_png16(const fs::path& path) {
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED), false);
+}
+
+void write_label_png16(const fs::path& path, const LabelImage& labels) {
+  if (labels.empty()) fail(path, "refusing to write an empty label image");
+  const cv::Mat m(labels.height, labels.width, CV_16UC1,
+                  const_cast<std::uint16_t*>(labels.data.data()));
+  encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+}
+
+void write_color_png(const fs::path& path, const ColorImage& image) {
+  if (image.empty()) fail(path, "refusing to write an empty colour image");
+  const cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<Rgb8*>(image.data.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  encode_and_write(path, bgr, {});
+}
+
+void write_depth_png16(const fs::path& path, const DepthImage& depth, double scale) {
+  if (!(std::isfinite(scale) && scale > 0)) {
+    throw std::invalid_argument("write_depth_png16: depth scale must be finite and positive");
+  }
+  if (depth.empty()) fail(path, "refusing to write an empty depth image");
+  cv::Mat m(depth.height, depth.width, CV_16UC1);
+  for (int v = 0; v < depth.height; ++v) {
+    const float* src = depth.data.data() + depth.index(0, v);
+    auto* row = m.ptr<std::uint16_t>(v);
+    for (int u = 0; u < depth.width; ++u) {
+      const double x = std::isfinite(src[u]) && src[u] > 0.0f ? std::round(src[u] * scale) : 0.0;
+      row[u] = static_cast<std::uint16_t>(x > 65535.0 ? 65535.0 : x);
+    }
+  }
+  encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+}
+
+}  // namespace objrecon::io

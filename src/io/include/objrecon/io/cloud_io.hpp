@@ -1,0 +1,40 @@
+// Object point clouds as binary PLY. The layout is fixed, other tools read it:
+//
+//   ply
+//   format binary_little_endian 1.0
+//   element vertex N
+//   property float x            (metres, camera frame)
+//   property float y
+//   property float z
+//   property uchar red
+//   property uchar green
+//   property uchar blue
+//   property ushort u           (source pixel)
+//   property ushort v
+//   property ushort instance    (1-based)
+//   property ushort class_id    (0 = unknown)
+//   end_header
+//
+// followed by N packed 23-byte little-endian records.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <vector>
+
+#include "objrecon/core/types.hpp"
+
+namespace objrecon::io {
+
+/// Bytes per vertex record in the PLY layout above.
+inline constexpr std::size_t kPlyRecordBytes = 23;
+
+/// Writes `points` in the layout above, atomically. Throws IoError naming `path`.
+void write_ply(const std::filesystem::path& path, const std::vector<ObjectPoint>& points);
+
+/// Reads a file in exactly the layout above (comment / obj_info header lines are allowed, and the
+/// type names float32 / uint8 / uint16 are accepted as synonyms). Any other layout, a truncated
+/// file or trailing bytes throw IoError naming the file and the problem.
+[[nodiscard]] std::vector<ObjectPoint> read_ply(const std::filesystem::path& path);
+
+}  // namespace objrecon::io

@@ -1,0 +1,38 @@
+// Image files <-> core images (OpenCV imgcodecs underneath). Every failure throws IoError naming
+// the file and the problem; every writer is atomic (see atomic_file.hpp).
+#pragma once
+
+#include <filesystem>
+
+#include "objrecon/core/types.hpp"
+
+namespace objrecon::io {
+
+/// Which pixel types a depth file may have.
+enum class DepthEncoding {
+  Uint16,          ///< 16-bit unsigned only; metres = value / scale.
+  Uint16OrFloat32  ///< Also 32-bit float, already in metres (scale ignored).
+};
+
+/// Reads an 8-bit colour image (PNG, JPEG, ...); grey and BGRA files are converted to RGB.
+[[nodiscard]] ColorImage read_color(const std::filesystem::path& path);
+
+/// Reads a single-channel depth image: metres = value / scale (16-bit), 0 = invalid. Float
+/// depth that is non-finite or negative becomes 0. Rejects 8-bit and multi-channel files.
+[[nodiscard]] DepthImage read_depth(const std::filesystem::path& path, double scale,
+                                    DepthEncoding accepted = DepthEncoding::Uint16);
+
+/// Reads a single-channel 8- or 16-bit label image.
+[[nodiscard]] LabelImage read_label_png(const std::filesystem::path& path);
+/// Reads a single-channel 16-bit label image; rejects every other pixel type.
+[[nodiscard]] LabelImage read_label_png16(const std::filesystem::path& path);
+
+/// Writes a 16-bit grey PNG with fast (level 1) compression.
+void write_label_png16(const std::filesystem::path& path, const LabelImage& labels);
+/// Writes an 8-bit RGB PNG (default compression).
+void write_color_png(const std::filesystem::path& path, const ColorImage& image);
+/// Writes depth as a 16-bit PNG: value = round(metres * scale), clamped to [0, 65535]; non-finite
+/// or non-positive depth is written as 0. Throws std::invalid_argument unless scale > 0.
+void write_depth_png16(const std::filesystem::path& path, const DepthImage& depth, double scale);
+
+}  // namespace objrecon::io

@@ -1,0 +1,129 @@
+#include "objrecon/io/mesh_io.hpp"
+
+#include <charconv>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/frame_source.hpp"
+
+namespace objrecon::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+/// Next whitespace-separated token of `line` starting at `pos`; empty at the end.
+std::string_view next_token(std::string_view line, std::size_t& pos) {
+  while (pos < line.size() && is_space(line[pos])) ++pos;
+  const std::size_t start = pos;
+  while (pos < line.size() && !is_space(line[pos])) ++pos;
+  return line.substr(start, pos - start);
+}
+
+class ObjParser {
+ public:
+  explicit ObjParser(fs::path path) : path_(std::move(path)) {}
+
+  TriangleMesh parse(const std::string& text) {
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+      std::size_t eol = text.find('\n', pos);
+      if (eol == std::string::npos) eol = text.size();
+      ++line_no_;
+      line(std::string_view(text).substr(pos, eol - pos));
+      pos = eol + 1;
+    }
+    const auto n = static_cast<std::int64_t>(mesh_.vertices.size());
+    for (std::size_t i = 0; i < mesh_.faces.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        if (mesh_.faces[i](k) >= n) {
+          throw IoError(path_.string() + ":" + std::to_string(face_lines_[i]) + ": face index " +
+                        std::to_string(mesh_.faces[i](k) + 1) + " is beyond the " +
+                        std::to_string(n) + " vertices of the file");
+        }
+      }
+    }
+    if (mesh_.faces.empty()) throw IoError(path_.string() + ": OBJ file has no faces");
+    face_lines_.clear();
+    return std::move(mesh_);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw IoError(path_.string() + ":" + std::to_string(line_no_) + ": " + what);
+  }
+
+  void line(std::string_view s) {
+    std::size_t pos = 0;
+    const std::string_view key = next_token(s, pos);
+    if (key == "v") {
+      vertex(s, pos);
+    } else if (key == "f") {
+      face(s, pos);
+    }
+  }
+
+  void vertex(std::string_view s, std::size_t& pos) {
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k) {
+      const std::string_view t = next_token(s, pos);
+      float x = 0;
+      const auto r = std::from_chars(t.data(), t.data() + t.size(), x);
+      if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size()) {
+        fail("bad vertex coordinate '" + std::string(t) + "'");
+      }
+      p(k) = x;
+    }
+    mesh_.vertices.push_back(p);  // optional w / colour values are ignored
+  }
+
+  int corner(std::string_view t) {
+    const std::string_view idx = t.substr(0, t.find('/'));
+    long long i = 0;
+    const auto r = std::from_chars(idx.data(), idx.data() + idx.size(), i);
+    if (idx.empty() || r.ec != std::errc() || r.ptr != idx.data() + idx.size()) {
+      fail("bad face corner '" + std::string(t) + "'");
+    }
+    const auto n = static_cast<long long>(mesh_.vertices.size());
+    if (i == 0) fail("face index 0 (OBJ indices are 1-based)");
+    if (i < 0) {
+      if (-i > n) fail("relative face index " + std::to_string(i) + " before the first vertex");
+      return static_cast<int>(n + i);
+    }
+    if (i > INT32_MAX) fail("face index " + std::to_string(i) + " too large");
+    return static_cast<int>(i - 1);  // may refer to a later vertex; checked at the end
+  }
+
+  void face(std::string_view s, std::size_t& pos) {
+    corners_.clear();
+    for (std::string_view t = next_token(s, pos); !t.empty() && t[0] != '#';
+         t = next_token(s, pos)) {
+      corners_.push_back(corner(t));
+    }
+    if (corners_.size() < 3)
+      fail("face with " + std::to_string(corners_.size()) + " corners (need 3 or more)");
+    for (std::size_t k = 1; k + 1 < corners_.size(); ++k) {
+      mesh_.faces.emplace_back(corners_[0], corners_[k], corners_[k + 1]);
+      face_lines_.push_back(line_no_);
+    }
+  }
+
+  fs::path path_;
+  std::size_t line_no_ = 0;
+  TriangleMesh mesh_;
+  std::vector<int> corners_;
+  std::vector<std::size_t> face_lines_;
+};
+
+}  // namespace
+
+TriangleMesh read_obj(const fs::path& path) {
+  const std::string text = read_file_bytes(path);
+  return ObjParser(path).parse(text);
+}
+
+}  // namespace objrecon::io

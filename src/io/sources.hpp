@@ -1,0 +1,47 @@
+// Internal: the concrete frame sources and what they share. Not installed, not public.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "objrecon/io/frame_source.hpp"
+
+namespace objrecon::io::detail {
+
+namespace fs = std::filesystem;
+
+[[nodiscard]] std::unique_ptr<FrameSource> open_ycbv(const SourceOptions& options);
+[[nodiscard]] std::unique_ptr<FrameSource> open_tum(const SourceOptions& options);
+[[nodiscard]] std::unique_ptr<FrameSource> open_folder(const SourceOptions& options);
+
+/// Throws IoError unless `dir` is an existing folder.
+void require_directory(const fs::path& dir);
+/// Throws IoError unless `file` is an existing regular file; `what` names its role.
+void require_file(const fs::path& file, const std::string& what);
+/// Regular files directly inside `dir`, sorted by name.
+[[nodiscard]] std::vector<fs::path> list_files(const fs::path& dir);
+/// Throws IoError naming both files unless colour and depth have the same size.
+void require_same_size(const Frame& frame, const fs::path& depth_path);
+/// Throws IoError naming the file when frame.intrinsics fail Intrinsics::validate.
+void require_valid(const Intrinsics& K, const fs::path& origin);
+
+/// A recording of `count` frames read by index; handles position, seek and the frame index.
+class IndexedSource : public FrameSource {
+ public:
+  explicit IndexedSource(std::size_t count) : count_(count) {}
+  [[nodiscard]] std::optional<std::size_t> size() const final { return count_; }
+  [[nodiscard]] std::optional<Frame> next() final;
+  void seek(std::size_t index) final;
+
+ protected:
+  /// Reads frame `index` < size(); need not set Frame::index.
+  [[nodiscard]] virtual Frame read(std::size_t index) const = 0;
+
+ private:
+  std::size_t count_;
+  std::size_t pos_ = 0;
+};
+
+}  // namespace objrecon::io::detail
