@@ -1,1 +1,9 @@
-# apps
+# The objrecon command-line tool: a thin layer over the libraries.
+find_package(CLI11 REQUIRED)
+add_executable(objrecon
+  main.cpp
+  cmd_run.cpp
+  cmd_eval.cpp
+)
+target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objrecon::io objrecon::segment
+                      CLI11::CLI11 objrecon_warnings)

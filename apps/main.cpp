@@ -24,6 +24,18 @@ int main(int argc, char** argv) {
   r->add_option("--lambda", run.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
   r->add_option("--neighbor-fraction", run.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
       ->capture_default_str();
+  r->add_option("--band", run.recon.vjtr.band_px, "VJTR: contour band checked against the surface, px")
+      ->capture_default_str();
+  r->add_option("--support", run.recon.vjtr.support_radius, "VJTR: surface fit half-window, px")->capture_default_str();
+  r->add_option("--tol-abs", run.recon.vjtr.tol_abs_m, "VJTR: absolute depth tolerance, m")->capture_default_str();
+  r->add_option("--fill-radius", run.recon.vjtr.max_fill_radius, "VJTR: furthest fill from the surface, px")
+      ->capture_default_str();
+  r->add_option("--drop-within", run.recon.vjtr.drop_within_px, "VJTR: drop points this close to the contour, px");
+  r->add_option("--drop-filled-within", run.recon.vjtr.drop_filled_within_px,
+                "VJTR: drop filled (not measured) points this close to the contour, px");
+  r->add_option("--max-tilt", run.recon.vjtr.max_tilt_deg, "VJTR: drop contour points on surfaces tilted more, deg")
+      ->capture_default_str();
+  r->add_flag("--quadric-fit", run.recon.vjtr.quadratic, "VJTR: fit quadrics, not planes, to the surface");
   r->add_flag("--normalize", run.recon.normalize, "Write Eq. (12)-(14) normalised coordinates, not metres");
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
   r->add_option("--threads", run.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
@@ -38,6 +50,9 @@ int main(int argc, char** argv) {
   e->add_option("--recon", ev.recon, "Output folder of `objrecon run`")->required();
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
+  e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
+  e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
+  e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -2,6 +2,9 @@
 add_library(objrecon_core
   types.cpp
   mesh.cpp
+  bcc_drop.cpp
+  vjtr.cpp
+  reconstruct.cpp
   rasterizer.cpp
   mesh_distance.cpp
 )

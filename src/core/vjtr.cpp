@@ -20,7 +20,7 @@ enum State : std::uint8_t { kOutside = 0, kUnknown, kGood, kFixed, kBad };
 struct Crop {
   int u0 = 0, v0 = 0, w = 0, h = 0;
   std::vector<std::uint8_t> state;
-  std::vector<float> raw;   ///< Raw depth; 0 = invalid.
+  std::vector<float> raw;   ///< Raw depth of mask pixels; 0 = invalid.
   std::vector<float> z;     ///< Working depth (raw, recovered or repaired).
   std::vector<int> dist;    ///< Chamfer distance to the nearest non-mask pixel, kChamferUnit/px.
   [[nodiscard]] std::size_t at(int x, int y) const {
@@ -62,12 +62,14 @@ void chamfer(Crop& c, int img_w, int img_h) {
     for (int x = 0; x < c.w; ++x) c.dist[c.at(x, y)] = D(x + 1, y + 1);
 }
 
+/// The crop covers the mask's box plus a one-pixel margin (inside the image), so that every
+/// mask pixel's 8 neighbours lie in it.
 Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrParams& p) {
   Crop c;
-  c.u0 = b.u0;
-  c.v0 = b.v0;
-  c.w = b.width();
-  c.h = b.height();
+  c.u0 = std::max(0, b.u0 - 1);
+  c.v0 = std::max(0, b.v0 - 1);
+  c.w = std::min(f.depth.width, b.u1 + 1) - c.u0;
+  c.h = std::min(f.depth.height, b.v1 + 1) - c.v0;
   const std::size_t n = static_cast<std::size_t>(c.w) * c.h;
   c.state.assign(n, kOutside);
   c.raw.assign(n, 0.0f);
@@ -75,9 +77,10 @@ Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrPa
     for (int x = 0; x < c.w; ++x) {
       const int u = c.u0 + x, v = c.v0 + y;
       if (!inst.mask.at(u, v)) continue;
+      float z = f.depth.at(u, v);
+      if (!(std::isfinite(z) && z >= p.min_depth_m && z <= p.max_depth_m)) z = 0.0f;
       c.state[c.at(x, y)] = kUnknown;
-      const float z = f.depth.at(u, v);
-      if (std::isfinite(z) && z >= p.min_depth_m && z <= p.max_depth_m) c.raw[c.at(x, y)] = z;
+      c.raw[c.at(x, y)] = z;
     }
   }
   c.z = c.raw;
@@ -85,19 +88,36 @@ Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrPa
   return c;
 }
 
-/// A weighted least-squares fit of inverse depth 1/z = a + b dx + c dy (exact for a plane
-/// seen through a pinhole) around a pixel. Returns the depth predicted at the pixel, or 0.
+/// A weighted least-squares fit of inverse depth around a pixel: 1/z = a + b dx + c dy (exact
+/// for a plane seen through a pinhole), plus d dx^2 + e dx dy + f dy^2 when `quadratic`
+/// (curved surfaces: cans, bottles seen at grazing angles near their silhouettes).
 struct SurfaceFit {
-  double z = 0;       ///< Predicted depth, metres; 0 when no fit.
-  double rms = 0;     ///< Residual RMS in depth, metres.
+  double z = 0;       ///< Predicted depth at the pixel, metres; 0 when no fit.
+  double rms = 0;     ///< Weighted residual RMS in depth, metres.
   std::size_t n = 0;  ///< Support used.
+  double dzdu = 0, dzdv = 0;  ///< Depth gradient at the pixel, metres per pixel.
 };
 
-template <typename Accept>
-SurfaceFit fit_surface(const Crop& c, int x0, int y0, int r, std::size_t min_support, Accept accept) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  double sw = 0, swz = 0;
+template <int P>
+Eigen::Matrix<double, P, 1> basis(double dx, double dy) {
+  Eigen::Matrix<double, P, 1> g;
+  g[0] = 1.0;
+  g[1] = dx;
+  g[2] = dy;
+  if constexpr (P == 6) {
+    g[3] = dx * dx;
+    g[4] = dx * dy;
+    g[5] = dy * dy;
+  }
+  return g;
+}
+
+template <int P, typename Accept>
+bool solve_fit(const Crop& c, int x0, int y0, int r, Accept accept, SurfaceFit& fit) {
+  using Mat = Eigen::Matrix<double, P, P>;
+  using Vec = Eigen::Matrix<double, P, 1>;
+  Mat A = Mat::Zero();
+  Vec rhs = Vec::Zero();
   std::size_t n = 0;
   const int xa = std::max(0, x0 - r), xb = std::min(c.w - 1, x0 + r);
   const int ya = std::max(0, y0 - r), yb = std::min(c.h - 1, y0 + r);
@@ -107,133 +127,182 @@ SurfaceFit fit_surface(const Crop& c, int x0, int y0, int r, std::size_t min_sup
       if (!accept(i)) continue;
       const double dx = x - x0, dy = y - y0;
       const double wgt = 1.0 / (1.0 + dx * dx + dy * dy);
-      const double iz = 1.0 / c.z[i];
-      const Eigen::Vector3d g(1.0, dx, dy);
+      const Vec g = basis<P>(dx, dy);
       A.noalias() += wgt * g * g.transpose();
-      rhs += wgt * iz * g;
-      sw += wgt;
-      swz += wgt * c.z[i];
+      rhs.noalias() += (wgt / c.z[i]) * g;
       ++n;
     }
   }
-  SurfaceFit fit;
   fit.n = n;
-  if (n < min_support) return fit;
-  Eigen::LDLT<Eigen::Matrix3d> ldlt(A);
-  Eigen::Vector3d coef;
-  const bool ok = ldlt.info() == Eigen::Success && ldlt.isPositive() &&
-                  std::fabs(ldlt.vectorD().minCoeff()) > 1e-9 * std::fabs(ldlt.vectorD().maxCoeff());
-  if (ok) coef = ldlt.solve(rhs);
-  if (!ok || !(coef[0] > 0)) {
-    fit.z = swz / sw;  // degenerate (collinear) support: weighted mean
-  } else {
-    fit.z = 1.0 / coef[0];
-  }
-  // Residual RMS in depth units.
-  double se = 0, sws = 0;
+  if (n < 2 * static_cast<std::size_t>(P)) return false;
+  Eigen::LDLT<Mat> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+  const auto d = ldlt.vectorD().cwiseAbs();
+  if (d.minCoeff() <= 1e-6 * d.maxCoeff()) return false;  // support too thin for P terms
+  const Vec coef = ldlt.solve(rhs);
+  if (!(coef[0] > 0)) return false;
+  double se = 0, sw = 0;
   for (int y = ya; y <= yb; ++y) {
     for (int x = xa; x <= xb; ++x) {
       const std::size_t i = c.at(x, y);
       if (!accept(i)) continue;
       const double dx = x - x0, dy = y - y0;
       const double wgt = 1.0 / (1.0 + dx * dx + dy * dy);
-      const double pz = ok && coef[0] > 0 ? 1.0 / (coef[0] + coef[1] * dx + coef[2] * dy) : fit.z;
+      const double pz = 1.0 / coef.dot(basis<P>(dx, dy));
       se += wgt * (pz - c.z[i]) * (pz - c.z[i]);
-      sws += wgt;
+      sw += wgt;
     }
   }
-  fit.rms = std::sqrt(se / sws);
-  return fit;
+  fit.z = 1.0 / coef[0];
+  fit.dzdu = -fit.z * fit.z * coef[1];  // d(1/w) = -dw / w^2
+  fit.dzdv = -fit.z * fit.z * coef[2];
+  fit.rms = std::sqrt(se / sw);
+  return true;
+}
+
+/// Quadratic when asked for and supported, else a plane, else the weighted mean depth.
+template <typename Accept>
+SurfaceFit fit_surface(const Crop& c, int x0, int y0, int r, std::size_t min_support, bool quadratic,
+                       Accept accept) {
+  SurfaceFit fit;
+  if (quadratic && solve_fit<6>(c, x0, y0, r, accept, fit)) return fit;
+  if (solve_fit<3>(c, x0, y0, r, accept, fit)) return fit;
+  if (fit.n < min_support) return SurfaceFit{0, 0, fit.n, 0, 0};
+  double sw = 0, swz = 0;  // collinear support: weighted mean
+  for (int y = std::max(0, y0 - r); y <= std::min(c.h - 1, y0 + r); ++y)
+    for (int x = std::max(0, x0 - r); x <= std::min(c.w - 1, x0 + r); ++x) {
+      const std::size_t i = c.at(x, y);
+      if (!accept(i)) continue;
+      const double wgt = 1.0 / (1.0 + (x - x0) * (x - x0) + (y - y0) * (y - y0));
+      sw += wgt;
+      swz += wgt * c.z[i];
+    }
+  return SurfaceFit{swz / sw, 0, fit.n, 0, 0};
 }
 
 double tolerance(const VjtrParams& p, double z, double rms) {
   return p.tol_abs_m + p.tol_sigma * p.noise_coeff * z * z + 2.0 * rms;
 }
 
-/// Median of the valid raw depths of mask pixels in the (2r+1)^2 window, or 0.
-float window_median(const Crop& c, int x0, int y0, int r, std::vector<float>& buf) {
-  buf.clear();
-  for (int y = std::max(0, y0 - r); y <= std::min(c.h - 1, y0 + r); ++y)
-    for (int x = std::max(0, x0 - r); x <= std::min(c.w - 1, x0 + r); ++x) {
-      const std::size_t i = c.at(x, y);
-      if (c.state[i] != kOutside && c.raw[i] > 0) buf.push_back(c.raw[i]);
+/// The object's own surface as the sensor saw it: the valid mask pixels, split into sets
+/// connected without a depth jump. Background or occluder depth that bleeds across the
+/// contour forms small sets along it, and speckle forms tiny ones; the largest set and every
+/// set of at least min_part_fraction of its size are kept, so that concave objects (a mug's
+/// inside) keep their separate surfaces.
+std::vector<std::uint8_t> main_surface(const Crop& c, const VjtrParams& p) {
+  const std::size_t n = c.state.size();
+  std::vector<std::int32_t> comp(n, -1);
+  std::vector<std::size_t> queue, sizes;
+  queue.reserve(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    if (c.state[s] == kOutside || c.raw[s] <= 0 || comp[s] >= 0) continue;
+    const auto label = static_cast<std::int32_t>(sizes.size());
+    queue.clear();
+    queue.push_back(s);
+    comp[s] = label;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::size_t i = queue[q];
+      const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
+      const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
+      const float zi = c.raw[i];
+      const double jump = p.jump_abs_m + p.jump_coeff * zi * zi;
+      const int nx[] = {x - 1, x + 1, x, x}, ny[] = {y, y, y - 1, y + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= c.w || ny[k] >= c.h) continue;
+        const std::size_t j = c.at(nx[k], ny[k]);
+        if (comp[j] >= 0 || c.state[j] == kOutside || c.raw[j] <= 0) continue;
+        if (std::fabs(c.raw[j] - zi) > jump) continue;
+        comp[j] = label;
+        queue.push_back(j);
+      }
     }
-  if (buf.empty()) return 0.0f;
-  const auto mid = buf.begin() + static_cast<std::ptrdiff_t>(buf.size() / 2);
-  std::nth_element(buf.begin(), mid, buf.end());
-  return *mid;
+    sizes.push_back(queue.size());
+  }
+  std::vector<std::uint8_t> in(n, 0);
+  if (sizes.empty()) return in;
+  const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
+  const auto min_size = std::max<double>(static_cast<double>(p.min_surface_px),
+                                         p.min_part_fraction * static_cast<double>(largest));
+  for (std::size_t i = 0; i < n; ++i) {
+    if (comp[i] < 0) continue;
+    const std::size_t sz = sizes[static_cast<std::size_t>(comp[i])];
+    in[i] = sz == largest || static_cast<double>(sz) >= min_size;
+  }
+  return in;
 }
 
 /// Surface mode: classify and repair the crop's depth (Sec. 2.3: recovery and optimisation).
-void optimise_surface(Crop& c, const std::vector<std::uint32_t>& selected, const VjtrParams& p) {
-  const int band = p.band_px * kChamferUnit;
-  const int ring = (p.band_px + p.support_radius + 1) * kChamferUnit;
-  std::vector<float> buf;
-  std::vector<std::uint8_t> is_sel(c.state.size(), 0);
-  for (auto s : selected) {
-    const int x = static_cast<int>(s % static_cast<std::uint32_t>(c.w));
-    const int y = static_cast<int>(s / static_cast<std::uint32_t>(c.w));
-    is_sel[c.at(x, y)] = 1;
-  }
-  // 1. Interior: raw depth is trusted unless it disagrees with its 5x5 median (speckle).
-  //    Only the pixels that are reconstructed or that support the band are checked.
-  for (int y = 0; y < c.h; ++y) {
-    for (int x = 0; x < c.w; ++x) {
-      const std::size_t i = c.at(x, y);
-      if (c.state[i] == kOutside || c.dist[i] <= band) continue;
-      if (c.raw[i] <= 0) continue;  // a hole, filled in step 3
-      if (is_sel[i] || c.dist[i] <= ring) {
-        const float med = window_median(c, x, y, 2, buf);
-        c.state[i] = std::fabs(c.raw[i] - med) <= tolerance(p, med, 0.0) ? kGood : kUnknown;
-      } else {
-        c.state[i] = kGood;
-      }
-    }
-  }
-  // 2. Band: from the inside out, each pixel is checked against the surface fitted to the
-  //    accepted pixels that lie strictly further inside.
-  std::vector<std::size_t> band_px;
+void optimise_surface(Crop& c, const VjtrParams& p) {
+  // 1. The main surface is trusted, except near the contour (below).
+  const std::vector<std::uint8_t> main = main_surface(c, p);
   for (std::size_t i = 0; i < c.state.size(); ++i)
-    if (c.state[i] != kOutside && c.dist[i] <= band) band_px.push_back(i);
-  std::sort(band_px.begin(), band_px.end(),
-            [&](std::size_t a, std::size_t b) { return c.dist[a] > c.dist[b] || (c.dist[a] == c.dist[b] && a < b); });
-  for (std::size_t i : band_px) {
+    if (c.state[i] != kOutside) c.state[i] = main[i] ? kGood : kUnknown;
+  // 2. Near the contour, from the inside out, each main-surface pixel is checked against the
+  //    surface fitted to accepted pixels strictly further inside; mixed pixels fail.
+  const int band = p.band_px * kChamferUnit;
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < c.state.size(); ++i)
+    if (c.state[i] == kGood && c.dist[i] <= band) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return c.dist[a] > c.dist[b] || (c.dist[a] == c.dist[b] && a < b);
+  });
+  for (std::size_t i : order) {
     const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
     const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
     const int di = c.dist[i];
-    const auto fit = fit_surface(c, x, y, p.support_radius, p.min_support, [&](std::size_t j) {
-      return (c.state[j] == kGood || c.state[j] == kFixed) && c.dist[j] > di;
+    const auto fit = fit_surface(c, x, y, p.support_radius, p.min_support, p.quadratic, [&](std::size_t j) {
+      return c.state[j] == kGood && c.dist[j] > di;
     });
-    if (fit.z <= 0) {
-      c.state[i] = kBad;  // no support from the inside: unverifiable, dropped
-      continue;
-    }
-    if (c.raw[i] > 0 && std::fabs(c.raw[i] - fit.z) <= tolerance(p, fit.z, fit.rms)) {
-      c.state[i] = kGood;
-    } else {
-      c.z[i] = static_cast<float>(fit.z);
+    if (fit.z > 0 && std::fabs(c.raw[i] - fit.z) > tolerance(p, fit.z, fit.rms)) c.state[i] = kUnknown;
+  }
+  // 3. Everything else in the mask (holes, bled-in depth, mixed pixels) is filled from the
+  //    accepted surface, layer by layer outward from it (depth recovery; the paper's "5x5
+  //    average information", made a local surface fit). Raw depth that agrees with the fit
+  //    is kept. Pixels further than max_fill_radius from the surface are dropped.
+  std::vector<std::size_t> frontier, next;
+  std::vector<std::uint8_t> queued(c.state.size(), 0);
+  auto push_neighbours = [&](std::size_t i, std::vector<std::size_t>& out) {
+    const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
+    const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= c.w || yy >= c.h) continue;
+        const std::size_t j = c.at(xx, yy);
+        if (c.state[j] != kUnknown || queued[j]) continue;
+        queued[j] = 1;
+        out.push_back(j);
+      }
+  };
+  for (std::size_t i = 0; i < c.state.size(); ++i)
+    if (c.state[i] == kGood) push_neighbours(i, frontier);
+  for (int layer = 1; layer <= p.max_fill_radius && !frontier.empty(); ++layer) {
+    next.clear();
+    for (std::size_t i : frontier) {
+      const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
+      const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
+      SurfaceFit fit;
+      for (int r = p.support_radius; r <= 2 * p.support_radius && fit.z <= 0; r += p.support_radius) {
+        fit = fit_surface(c, x, y, r, p.min_support, p.quadratic, [&](std::size_t j) {
+          return c.state[j] == kGood || c.state[j] == kFixed;
+        });
+      }
+      if (fit.z <= 0) continue;  // stays unknown; may be reached from another side later
+      if (c.raw[i] > 0 && std::fabs(c.raw[i] - fit.z) <= tolerance(p, fit.z, fit.rms)) {
+        c.z[i] = c.raw[i];
+      } else {
+        c.z[i] = static_cast<float>(fit.z);
+      }
       c.state[i] = kFixed;
     }
+    for (std::size_t i : frontier)
+      if (c.state[i] == kFixed) push_neighbours(i, next);
+    for (std::size_t i : frontier)
+      if (c.state[i] != kFixed) queued[i] = 0;  // retry once a neighbour is filled
+    frontier.swap(next);
   }
-  // 3. Interior holes and speckles that are reconstructed: fill from accepted neighbours in
-  //    growing windows (depth recovery, the paper's "5x5 average information" generalised).
-  for (auto s : selected) {
-    const int x = static_cast<int>(s % static_cast<std::uint32_t>(c.w));
-    const int y = static_cast<int>(s / static_cast<std::uint32_t>(c.w));
-    const std::size_t i = c.at(x, y);
-    if (c.state[i] != kUnknown) continue;
-    c.state[i] = kBad;
-    for (int r = 2; r <= p.max_fill_radius; r *= 2) {
-      const auto fit = fit_surface(c, x, y, r, p.min_support, [&](std::size_t j) {
-        return c.state[j] == kGood;
-      });
-      if (fit.z > 0) {
-        c.z[i] = static_cast<float>(fit.z);
-        c.state[i] = kFixed;
-        break;
-      }
-    }
-  }
+  for (auto& s : c.state)
+    if (s == kUnknown) s = kBad;
 }
 
 /// Recover mode: fill holes with the mean of valid mask depths in the (2r+1)^2 window.
@@ -303,6 +372,8 @@ void VjtrParams::validate() const {
   if (stride < 1) throw std::invalid_argument("vjtr: stride must be >= 1");
   if (recovery_radius < 0 || band_px < 0 || support_radius < 1 || max_fill_radius < 2)
     throw std::invalid_argument("vjtr: radii must be recovery >= 0, band >= 0, support >= 1, fill >= 2");
+  if (!(jump_abs_m > 0) || !(jump_coeff >= 0) || !std::isfinite(jump_abs_m + jump_coeff))
+    throw std::invalid_argument("vjtr: jump_abs_m must be > 0 and jump_coeff >= 0");
   if (min_support < 3) throw std::invalid_argument("vjtr: min_support must be >= 3");
   const double vals[] = {tol_abs_m, tol_sigma, noise_coeff, min_depth_m, max_depth_m};
   for (double v : vals)
@@ -365,7 +436,14 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
   if (box.empty()) return res;
   Crop c = make_crop(frame, instance, box, p);
   for (auto s : c.state) res.w += s != kOutside;
-  const std::vector<std::uint32_t> selected = select_points(instance.mask, box, p.selection, p.stride);
+  // The 2DM: selected pixels, as crop indices.
+  std::vector<std::uint32_t> selected = select_points(instance.mask, box, p.selection, p.stride);
+  const auto bw = static_cast<std::uint32_t>(box.width());
+  for (auto& s : selected) {
+    const int x = static_cast<int>(s % bw) + box.u0 - c.u0;
+    const int y = static_cast<int>(s / bw) + box.v0 - c.v0;
+    s = static_cast<std::uint32_t>(c.at(x, y));
+  }
   res.k = selected.size();
 
   switch (p.depth) {
@@ -373,16 +451,32 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       for (auto s : selected) c.state[s] = c.raw[s] > 0 ? kGood : kBad;
       break;
     case DepthMode::Recover: recover_mean(c, selected, p.recovery_radius); break;
-    case DepthMode::Surface: optimise_surface(c, selected, p); break;
+    case DepthMode::Surface: optimise_surface(c, p); break;
   }
 
   // Depth fusion: W = M^{-1} I (Eq. 5-6) with the optimised depth, colour from RGB'.
   res.points.reserve(selected.size());
   res.source.reserve(selected.size());
   const auto cls = static_cast<std::uint16_t>(std::max(0, instance.class_id));
+  const double tan_tilt = std::tan(p.max_tilt_deg * M_PI / 180.0);
   for (auto s : selected) {
     const std::size_t i = s;
-    if (c.state[i] != kGood && c.state[i] != kFixed) {
+    const bool filled = c.state[i] == kFixed && c.z[i] != c.raw[i];
+    bool grazing = false;
+    if (p.max_tilt_deg < 90 && c.dist[i] <= p.band_px * kChamferUnit &&
+        (c.state[i] == kGood || c.state[i] == kFixed)) {
+      const int x = static_cast<int>(s % static_cast<std::uint32_t>(c.w));
+      const int y = static_cast<int>(s / static_cast<std::uint32_t>(c.w));
+      const auto fit = fit_surface(c, x, y, p.support_radius, p.min_support, false, [&](std::size_t j) {
+        return c.state[j] == kGood || c.state[j] == kFixed;
+      });
+      // Surface tilt against the viewing direction: metric slope = (dz/dpx) * f / z.
+      const double gu = fit.dzdu * frame.intrinsics.fx / c.z[i], gv = fit.dzdv * frame.intrinsics.fy / c.z[i];
+      grazing = fit.z > 0 && std::sqrt(gu * gu + gv * gv) > tan_tilt;
+    }
+    const bool edge_drop = c.dist[i] <= p.drop_within_px * kChamferUnit ||
+                           (filled && c.dist[i] <= p.drop_filled_within_px * kChamferUnit);
+    if ((c.state[i] != kGood && c.state[i] != kFixed) || edge_drop || grazing) {
       ++res.unresolved;
       continue;
     }
@@ -396,7 +490,8 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
     op.instance = instance_id;
     op.class_id = cls;
     DepthSource src = DepthSource::Raw;
-    if (c.state[i] == kFixed) src = c.raw[i] > 0 ? DepthSource::Repaired : DepthSource::Recovered;
+    if (c.state[i] == kFixed && c.z[i] != c.raw[i])
+      src = c.raw[i] > 0 ? DepthSource::Repaired : DepthSource::Recovered;
     res.recovered += src == DepthSource::Recovered;
     res.repaired += src == DepthSource::Repaired;
     res.points.push_back(op);

@@ -43,8 +43,29 @@ struct VjtrParams {
   /// surface extrapolated from further inside, px.
   int band_px = 5;
   int support_radius = 3;          ///< Surface fit window half-size, px.
-  int max_fill_radius = 12;        ///< Largest window tried to fill a hole, px.
+  /// Pixels further than this from the accepted surface are dropped rather than filled, px.
+  int max_fill_radius = 12;
+  /// Neighbouring pixels belong to one surface when their depths differ by less than
+  /// jump_abs_m + jump_coeff * z^2 (metres; z in metres).
+  double jump_abs_m = 0.010;
+  double jump_coeff = 0.006;
+  /// Besides the largest jump-free surface of the mask, surfaces of at least this fraction of
+  /// its size are the object's too (concave objects); smaller ones bled in. Dimensionless.
+  double min_part_fraction = 0.25;
+  /// Surfaces smaller than this are speckle, px.
+  std::size_t min_surface_px = 30;
   std::size_t min_support = 6;     ///< Pixels needed for a surface fit.
+  /// Points this close to the contour are dropped (0 = none), px. Their depth mixes the
+  /// object and what lies behind it; the lattice points just inside still cover the edge.
+  int drop_within_px = 1;
+  /// Points this close to the contour whose depth was filled, not measured, are dropped, px.
+  int drop_filled_within_px = 0;
+  /// Points within band_px of the contour on a surface tilted more than this from facing
+  /// the camera are dropped: there the sensor's depth is unreliable (90 = keep all), degrees.
+  double max_tilt_deg = 60.0;
+  /// Fit a quadratic (not a plane) in inverse depth where the support allows it.
+  /// Measured on YCB-Video 0001: quadrics extrapolate noise and do worse than planes.
+  bool quadratic = false;
   /// Depth residual accepted against the fitted surface: tol_abs_m + tol_sigma * sigma(z)
   /// with sigma(z) = noise_coeff * z^2 (structured light / ToF axial noise model, metres).
   double tol_abs_m = 0.004;
