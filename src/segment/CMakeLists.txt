@@ -1,7 +1,12 @@
 # objrecon::segment: instance segmenters. Sits above core.
 add_library(objrecon_segment
   ground_truth.cpp
+  organized_cloud.cpp
+  plane.cpp
+  geometric.cpp
+  grid_labels.cpp
+  masks.cpp
 )
 add_library(objrecon::segment ALIAS objrecon_segment)
 target_include_directories(objrecon_segment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(objrecon_segment PUBLIC objrecon::core PRIVATE objrecon_warnings)
+target_link_libraries(objrecon_segment PUBLIC objrecon::core PRIVATE Threads::Threads objrecon_warnings)

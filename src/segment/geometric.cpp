@@ -1,0 +1,150 @@
+#include "objrecon/segment/geometric.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+
+#include "grid_labels.hpp"
+#include "parallel.hpp"
+
+namespace objrecon::segment {
+
+using detail::CellClass;
+
+void GeometricParams::validate() const {
+  cloud.validate();
+  plane.validate();
+  auto bad = [](const char* what) { throw std::invalid_argument(std::string("GeometricParams: ") + what); };
+  if (!(crease_deg > 0.0 && crease_deg < 180.0)) bad("crease_deg must be in (0, 180)");
+  if (crease_reach < 1 || crease_reach > 16) bad("crease_reach must be in 1..16");
+  if (!(veil_deg > 0.0 && veil_deg <= 90.0)) bad("veil_deg must be in (0, 90]");
+  if (!(colour_edge > 0.0)) bad("colour_edge must be > 0");
+  if (!(colour_intensity_weight >= 0.0)) bad("colour_intensity_weight must be >= 0");
+  if (!(colour_weight >= 0.0)) bad("colour_weight must be >= 0");
+  if (!(seed_level > 0.0)) bad("seed_level must be > 0");
+  if (!(merge_level >= seed_level)) bad("merge_level must be >= seed_level");
+  if (min_seed_cells < 1) bad("min_seed_cells must be >= 1");
+  if (!(cavity_max_plane_contact >= 0.0 && cavity_max_plane_contact <= 1.0)) bad("cavity_max_plane_contact must be in [0, 1]");
+  if (!(cavity_rim_tol >= 0.0)) bad("cavity_rim_tol must be >= 0");
+  if (!(cavity_min_rim_ratio >= 0.0)) bad("cavity_min_rim_ratio must be >= 0");
+  if (!(max_base_height >= 0.0)) bad("max_base_height must be >= 0");
+  if (!(max_height > 0.0)) bad("max_height must be > 0");
+  if (!(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0)) bad("min_inside_fraction must be in [0, 1]");
+  if (!(hull_margin >= 0.0)) bad("hull_margin must be >= 0");
+  if (min_pixels < 1) bad("min_pixels must be >= 1");
+  if (threads < 1) bad("threads must be >= 1");
+}
+
+GeometricSegmenter::GeometricSegmenter(GeometricParams params) : params_(std::move(params)) { params_.validate(); }
+
+namespace {
+
+// Concave angle (degrees) between the normals of cells a and c; <= 0 when convex or unknown.
+float concave_angle(const OrganizedCloud& c, std::size_t a, std::size_t b) {
+  const Eigen::Vector3f &na = c.normals[a], &nb = c.normals[b];
+  if (na.z() == 0.0f || nb.z() == 0.0f) return 0.0f;
+  // Moving from a to b on a concave (valley) surface turns the normal against the motion.
+  if ((nb - na).dot(c.smooth[b] - c.smooth[a]) >= 0.0f) return 0.0f;
+  return std::acos(std::clamp(na.dot(nb), -1.0f, 1.0f)) * 57.29578f;
+}
+
+struct Classified {
+  std::vector<CellClass> cls;
+  std::vector<float> strength;
+};
+
+// Cells: invalid, plane, or object; object cells get their boundary strength B.
+Classified classify(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p) {
+  Classified out;
+  out.cls.assign(c.size(), CellClass::Invalid);
+  out.strength.assign(c.size(), 0.0f);
+  const float cos_veil = static_cast<float>(std::cos(p.veil_deg * M_PI / 180.0));
+  const float jump = p.cloud.depth_jump_at_1m * static_cast<float>(p.crease_reach);
+  const int r = p.crease_reach;
+  const auto inv_crease = static_cast<float>(1.0 / p.crease_deg);
+  const auto inv_colour = static_cast<float>(1.0 / p.colour_edge);
+  const auto wc = static_cast<float>(p.colour_weight);
+  const auto wi = static_cast<float>(p.colour_intensity_weight);
+  auto opp = [wi](const Eigen::Vector3f& x) {
+    return Eigen::Vector3f((x.x() - x.y()) * 0.70711f, (x.x() + x.y() - 2.0f * x.z()) * 0.40825f,
+                           wi * (x.x() + x.y() + x.z()) * 0.57735f);
+  };
+  // Opponent colours, 3x3 box-filtered against sensor noise.
+  std::vector<Eigen::Vector3f> tmp(c.size()), col(c.size());
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      Eigen::Vector3f s = Eigen::Vector3f::Zero();
+      for (int k = std::max(0, u - 1); k <= std::min(c.width - 1, u + 1); ++k) s += opp(c.colors[c.index(k, v)]);
+      tmp[c.index(u, v)] = s / static_cast<float>(std::min(c.width - 1, u + 1) - std::max(0, u - 1) + 1);
+    }
+  }
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      Eigen::Vector3f s = Eigen::Vector3f::Zero();
+      for (int k = std::max(0, v - 1); k <= std::min(c.height - 1, v + 1); ++k) s += tmp[c.index(u, k)];
+      col[c.index(u, v)] = s / static_cast<float>(std::min(c.height - 1, v + 1) - std::max(0, v - 1) + 1);
+    }
+  }
+  detail::parallel_rows(c.height, p.threads, [&](int b, int e) {
+    for (int v = b; v < e; ++v) {
+      for (int u = 0; u < c.width; ++u) {
+        const std::size_t i = c.index(u, v);
+        if (!c.valid(i)) continue;
+        const Eigen::Vector3f& x = c.points[i];
+        if (fit.found && fit.plane.distance(x.cast<double>()) < plane_tolerance(p.plane, x.z())) {
+          out.cls[i] = CellClass::Plane;
+          continue;
+        }
+        out.cls[i] = CellClass::Object;
+        if (!c.has_normal(i) || -c.normals[i].dot(x.normalized()) < cos_veil) {
+          out.strength[i] = 2.0f;
+          continue;
+        }
+        // Usable partner cell: valid and on the same surface as x.
+        auto cell = [&](int uu, int vv, std::size_t& j) {
+          if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) return false;
+          j = c.index(uu, vv);
+          return c.valid(j) && depth_continuous(c.points[j].z(), x.z(), jump);
+        };
+        float crease = 0.0f, colour = 0.0f;
+        std::size_t ja = 0, jb = 0;
+        if (cell(u - r, v, ja) && cell(u + r, v, jb)) crease = std::max(crease, concave_angle(c, ja, jb));
+        if (cell(u, v - r, ja) && cell(u, v + r, jb)) crease = std::max(crease, concave_angle(c, ja, jb));
+        if (cell(u - 1, v, ja) && cell(u + 1, v, jb)) colour = std::max(colour, (col[jb] - col[ja]).norm());
+        if (cell(u, v - 1, ja) && cell(u, v + 1, jb)) colour = std::max(colour, (col[jb] - col[ja]).norm());
+        out.strength[i] = crease * inv_crease + wc * std::min(1.0f, colour * inv_colour);
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+std::vector<Instance> GeometricSegmenter::segment(const Frame& frame) const {
+  return segment_detailed(frame).instances;
+}
+
+GeometricResult GeometricSegmenter::segment_detailed(const Frame& frame) const {
+  const GeometricParams& p = params_;
+  GeometricResult res;
+  res.cloud = make_organized_cloud(frame, p.cloud, p.threads);
+  const OrganizedCloud& c = res.cloud;
+  res.plane = fit_support_plane(c, p.plane);
+  Classified k = classify(c, res.plane, p);
+  detail::GridLabels labels = detail::watershed_regions(c, k.cls, k.strength, p);
+  detail::merge_regions(c, k.cls, k.strength, p, labels);
+  detail::filter_components(c, res.plane, p, labels);
+  if (res.plane.found) detail::merge_occluded(c, k.cls, res.plane, p, labels);
+  detail::fill_holes(c, k.cls, p.cloud.depth_jump_at_1m, labels);
+  res.instances = detail::full_resolution_instances(frame, c, res.plane, p, labels);
+  res.cell_class.resize(k.cls.size());
+  std::transform(k.cls.begin(), k.cls.end(), res.cell_class.begin(),
+                 [](CellClass x) { return static_cast<std::uint8_t>(x); });
+  res.cell_strength = std::move(k.strength);
+  res.cell_component = std::move(labels.id);
+  return res;
+}
+
+}  // namespace objrecon::segment

@@ -1,0 +1,96 @@
+// Model-free instance segmentation of objects on a supporting plane (the default segmenter):
+// organised cloud -> RANSAC support plane -> plane removal -> connected components whose links
+// break at depth jumps, concave creases, grazing (flying-pixel) surfaces and colour edges ->
+// support-area filter -> full-resolution masks with border refinement and hole filling.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "objrecon/segment/organized_cloud.hpp"
+#include "objrecon/segment/plane.hpp"
+#include "objrecon/segment/segmenter.hpp"
+
+namespace objrecon::segment {
+
+struct GeometricParams {
+  CloudParams cloud;  ///< Grid step (default 2 px), depth-jump threshold (0.02 m at 1 m, ~z^2).
+  PlaneParams plane;  ///< Support plane RANSAC (fixed seed).
+
+  // Boundaries between objects. Each cell gets a boundary strength
+  //   B = concave / crease_deg + colour_weight * min(1, colour_gradient / colour_edge),
+  // (B = 2 for grazing cells). Regions grow from seeds (B < seed_level) over depth-continuous
+  // links in increasing B (a watershed); adjacent regions merge when the mean B along their
+  // shared border is below merge_level. Depth jumps always separate.
+  /// Concave angle between the normals crease_reach cells either side that counts as a full
+  /// crease (degrees). Convex edges (box corners) give no evidence.
+  double crease_deg = 50.0;
+  int crease_reach = 3;  ///< Grid cells either side of the tested cell.
+  /// Cells whose normal is further than this from the viewing ray (degrees) are grazing or
+  /// mixed-depth cells: B = 2.
+  double veil_deg = 80.0;
+  /// Colour gradient (central difference of mean cell RGB in an opponent space whose intensity
+  /// axis is scaled by colour_intensity_weight, 0..255 units) that counts as a full colour edge.
+  double colour_edge = 30.0;
+  double colour_intensity_weight = 0.3;
+  /// Weight of colour evidence; below merge_level, colour alone never splits a surface (printed
+  /// packaging stays whole), it only tips the balance where a crease is weak.
+  double colour_weight = 0.5;
+  double seed_level = 0.5;
+  double merge_level = 1.0;
+  int min_seed_cells = 4;  ///< Smaller seed regions are flooded by their neighbours.
+
+  // Container insides. A component B joins its main neighbour A when A occludes B along their
+  // border, B touches the plane along at most cavity_max_plane_contact of its perimeter, and the
+  // tops of A and B are level within cavity_rim_tol (metres) and B's top is at least
+  // cavity_min_rim_ratio as wide (across the view) as A's: the far rim of a cup or bowl, seen whole
+  // while the near rim is foreshortened or partly lost.
+  double cavity_max_plane_contact = 0.02;
+  double cavity_rim_tol = 0.01;
+  double cavity_min_rim_ratio = 1.0;
+
+  // Support area.
+  /// Objects must stand on the plane or on other objects: the lowest point of a component must be
+  /// at most this far above the plane (metres).
+  double max_base_height = 0.35;
+  double max_height = 0.60;  ///< The highest point of a component must be at most this high (m).
+  /// At least this fraction of a component's cells must project inside the convex hull of the
+  /// plane inliers, enlarged by hull_margin (metres).
+  double min_inside_fraction = 0.5;
+  double hull_margin = 0.02;
+  std::size_t min_pixels = 300;  ///< Smaller components are dropped (full-resolution pixels).
+
+  int threads = 1;  ///< Worker threads (>= 1).
+
+  /// Throws std::invalid_argument naming the bad field (also validates cloud and plane).
+  void validate() const;
+};
+
+/// What segment() found besides the instances, for debugging and tests.
+struct GeometricResult {
+  std::vector<Instance> instances;  ///< Decreasing score.
+  PlaneFit plane;                   ///< On the grid of `cloud`.
+  OrganizedCloud cloud;
+  std::vector<std::uint8_t> cell_class;  ///< Per cell: 0 no depth, 1 plane, 2 object.
+  std::vector<float> cell_strength;      ///< Per cell: boundary strength B (0 off objects).
+  std::vector<int> cell_component;  ///< Per cell: final component id, -1 = none.
+};
+
+/// Instances are class_id 0, class_name "object"; score = fraction of the mask with valid depth,
+/// damped for masks under 4 * min_pixels. Needs no training data.
+class GeometricSegmenter final : public InstanceSegmenter {
+ public:
+  explicit GeometricSegmenter(GeometricParams params = {});
+  [[nodiscard]] std::vector<Instance> segment(const Frame& frame) const override;
+  /// segment() with its intermediate results.
+  [[nodiscard]] GeometricResult segment_detailed(const Frame& frame) const;
+  [[nodiscard]] std::string name() const override { return "geometric"; }
+  [[nodiscard]] const GeometricParams& params() const { return params_; }
+
+ private:
+  GeometricParams params_;
+};
+
+}  // namespace objrecon::segment
