@@ -1,1 +1,11 @@
-# benchmarks
+# Google Benchmark suites. Speed is measured here, never in unit tests.
+find_package(benchmark REQUIRED)
+
+function(objrecon_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} benchmark::benchmark objrecon_warnings)
+  target_compile_definitions(${name} PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+endfunction()
+
+objrecon_add_bench(bench_bcc_drop SOURCES bench_bcc_drop.cpp LIBS objrecon::core)

@@ -19,42 +19,88 @@ std::uint64_t cutoff_rank(std::size_t m, double fraction) {
   return std::clamp<std::uint64_t>(k, 1, static_cast<std::uint64_t>(pairs));
 }
 
-/// Number of pairs i < j of the sorted values a with a[j] - a[i] <= d (two pointers).
-std::uint64_t count_pairs_le(const std::vector<double>& a, double d) {
-  std::uint64_t c = 0;
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (j < i + 1) j = i + 1;
-    while (j < a.size() && a[j] - a[i] <= d) ++j;
-    c += j - i - 1;
+/// Number of pairs i < j of the sorted values a[0..m) with a[j] - a[i] <= d, d >= 0; a[m]
+/// must be +inf. Branch-free merges of the sequences a[i] + d and a[j]: each step depends on
+/// the one before (load, subtract, compare), so the range of i is split into kLanes
+/// independent merges that run interleaved.
+std::uint64_t count_pairs_le(const float* a, std::size_t m, float d) {
+  if (!(d >= 0) || m < 2) return 0;
+  constexpr std::size_t kLanes = 4;
+  std::size_t i[kLanes], end[kLanes], j[kLanes];
+  std::uint64_t c[kLanes];
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    i[l] = m * l / kLanes;
+    end[l] = m * (l + 1) / kLanes;
+    const std::size_t i0 = i[l];
+    j[l] = static_cast<std::size_t>(
+        std::partition_point(a + i0, a + m, [&](const float& x) { return x - a[i0] <= d; }) - a);
+    c[l] = 0;
   }
-  return c;
+  for (bool any = true; any;) {
+    any = false;
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const auto active = static_cast<std::size_t>(i[l] < end[l]);
+      const auto step_j = active & static_cast<std::size_t>(a[j[l]] - a[i[l]] <= d);
+      const std::size_t leave = active & (1 - step_j);
+      c[l] += (j[l] - i[l] - 1) & (0 - leave);  // leaving i: it pairs with i+1 .. j-1
+      j[l] += step_j;
+      i[l] += leave;
+      any |= active != 0;
+    }
+  }
+  return c[0] + c[1] + c[2] + c[3];
+}
+
+/// The largest pairwise distance <= d (below = true) or the smallest one > d (below = false)
+/// of the sorted values a[0..m), a[m] = +inf, d >= 0.
+float extreme_distance(const float* a, std::size_t m, float d, bool below) {
+  float best = below ? -1.0f : INFINITY;
+  std::size_t i = 0, j = 0;
+  while (i < m) {
+    const auto step_j = static_cast<std::size_t>(a[j] - a[i] <= d);
+    if (!step_j) {
+      if (below && j > i + 1) best = std::max(best, a[j - 1] - a[i]);
+      if (!below && j < m) best = std::min(best, a[j] - a[i]);
+    }
+    j += step_j;
+    i += 1 - step_j;
+  }
+  return best;
+}
+
+/// end[i] = first j > i with a[j] - a[i] > d, for the sorted a[0..m), a[m] = +inf.
+void run_ends(const float* a, std::size_t m, float d, std::vector<std::uint32_t>& end) {
+  std::size_t i = 0, j = 0;
+  while (i < m) {
+    const auto step_j = static_cast<std::size_t>(j <= i || a[j] - a[i] <= d);
+    end[i] = static_cast<std::uint32_t>(j);
+    j += step_j;
+    i += 1 - step_j;
+  }
 }
 
 /// n sorted ascending, ties by index, with the permutation: a[p] = n[order[p]].
 struct Sorted {
-  std::vector<double> a;
+  std::vector<float> a;
   std::vector<std::uint32_t> order;
 };
 
-/// Sorts by (value, index). Distances are non-negative, so their float32 images sort as
-/// unsigned integers: an LSD radix sort on those (11 bits a pass, stable) orders everything
-/// except values that round to the same float, which a final insertion pass fixes in O(m).
-Sorted sort_values(const std::vector<double>& n) {
+/// Sorts by (value, index). Distances are mapped monotonically to 22-bit keys and sorted by
+/// a stable two-pass LSD radix sort (11 bits a pass, O(m)); a final insertion pass orders the
+/// rare runs of values that share a key.
+Sorted sort_values(const std::vector<float>& n) {
   const std::size_t m = n.size();
   Sorted s;
   s.a.resize(m);
   s.order.resize(m);
-  std::vector<std::uint32_t> key(m), key2(m), idx(m), idx2(m);
+  float top = 0;
   bool plain = true;
-  for (std::size_t i = 0; i < m; ++i) {
-    plain &= n[i] >= 0 && std::isfinite(n[i]) && !std::signbit(n[i]);
-    const float f = static_cast<float>(n[i]);
-    std::memcpy(&key[i], &f, sizeof(float));
-    idx[i] = static_cast<std::uint32_t>(i);
+  for (float x : n) {
+    plain &= x >= 0 && std::isfinite(x);
+    top = std::max(top, x);
   }
   if (!plain) {  // negative or non-finite values are not distances: comparison sort
-    std::vector<std::pair<double, std::uint32_t>> vi(m);
+    std::vector<std::pair<float, std::uint32_t>> vi(m);
     for (std::size_t i = 0; i < m; ++i) vi[i] = {n[i], static_cast<std::uint32_t>(i)};
     std::sort(vi.begin(), vi.end());
     for (std::size_t p = 0; p < m; ++p) std::tie(s.a[p], s.order[p]) = vi[p];
@@ -62,14 +108,14 @@ Sorted sort_values(const std::vector<double>& n) {
   }
   constexpr int kBits = 11;
   constexpr std::uint32_t kMask = (1u << kBits) - 1;
-  std::uint32_t all_or = 0, all_and = ~0u;
-  for (auto k : key) {
-    all_or |= k;
-    all_and &= k;
+  const float scale = top > 0 ? static_cast<float>((1u << (2 * kBits)) - 1) / top : 0.0f;
+  std::vector<std::uint32_t> key(m), key2(m), idx(m), idx2(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    key[i] = std::min(static_cast<std::uint32_t>(n[i] * scale), (1u << (2 * kBits)) - 1);
+    idx[i] = static_cast<std::uint32_t>(i);
   }
   std::vector<std::uint32_t> count(std::size_t{1} << kBits);
-  for (int shift = 0; shift < 32; shift += kBits) {
-    if ((((all_or ^ all_and) >> shift) & kMask) == 0) continue;  // digit equal in every key
+  for (int shift = 0; shift < 2 * kBits; shift += kBits) {
     std::fill(count.begin(), count.end(), 0u);
     for (auto k : key) ++count[(k >> shift) & kMask];
     std::uint32_t sum = 0;
@@ -83,13 +129,8 @@ Sorted sort_values(const std::vector<double>& n) {
     idx.swap(idx2);
   }
   for (std::size_t p = 0; p < m; ++p) {
-    s.a[p] = n[idx[p]];
-    s.order[p] = idx[p];
-  }
-  // Insertion pass on (double, index): only runs of equal float keys can be out of order.
-  for (std::size_t p = 1; p < m; ++p) {
-    const double v = s.a[p];
-    const std::uint32_t i = s.order[p];
+    const std::uint32_t i = idx[p];
+    const float v = n[i];
     std::size_t q = p;
     while (q > 0 && (s.a[q - 1] > v || (s.a[q - 1] == v && s.order[q - 1] > i))) {
       s.a[q] = s.a[q - 1];
@@ -103,35 +144,40 @@ Sorted sort_values(const std::vector<double>& n) {
 }
 
 /// cutoff_distance over sorted values.
-double cutoff_sorted(const std::vector<double>& a, double fraction) {
-  const std::size_t m = a.size();
-  if (m < 2) return 0.0;
+float cutoff_sorted(const std::vector<float>& sorted, double fraction) {
+  const std::size_t m = sorted.size();
+  if (m < 2) return 0.0f;
+  std::vector<float> pad(sorted);
+  pad.push_back(INFINITY);  // sentinel for the merges
+  const float* a = pad.data();
   const std::uint64_t k = cutoff_rank(m, fraction);
   const double kk = static_cast<double>(k);
   // Invariant: count(lo) < k <= count(hi). Secant steps on the pair count (which grows about
   // linearly in d for small d) through the last two evaluations, with bisection whenever a
   // step fails to halve the bracket, until few pairs lie in (lo, hi]; then select among those.
-  double lo = -1.0, hi = a.back() - a.front();
+  float lo = -1.0f, hi = a[m - 1] - a[0];
   double c_lo = 0, c_hi = static_cast<double>(m) * static_cast<double>(m - 1) / 2;
-  const double small = 2.0 * static_cast<double>(m) + 64;
+  const double small = 256;  // counting is branch-free and cheap; selecting is not
   // First guess: k pairs need about L = k / m index offsets, so d ~ a typical L-offset gap
   // (median of a strided sample of them).
   const std::size_t L = std::clamp<std::size_t>(static_cast<std::size_t>(kk / static_cast<double>(m)), 1, m - 1);
-  std::array<double, 63> sample{};
+  std::array<float, 63> sample{};
   std::size_t ns = 0;
   for (std::size_t i = 0; i + L < m && ns < sample.size(); i += std::max<std::size_t>(1, (m - L) / sample.size()))
     sample[ns++] = a[i + L] - a[i];
   std::nth_element(sample.begin(), sample.begin() + static_cast<std::ptrdiff_t>(ns / 2), sample.begin() + static_cast<std::ptrdiff_t>(ns));
-  double mid = sample[ns / 2];
+  float mid = sample[ns / 2];
   double px = 0, pc = 0;  // previous evaluation for the secant; the origin to start with
   bool bisect = false;
   for (int it = 0; it < 200 && c_hi - c_lo > small; ++it) {
-    const double x0 = std::max(lo, 0.0);
-    if (bisect) mid = 0.5 * (x0 + hi);
-    if (!(mid > lo && mid < hi)) mid = 0.5 * (x0 + hi);
-    if (!(mid > lo && mid < hi)) return hi;  // no double strictly between: all of (lo, hi] is hi
+    const float x0 = std::max(lo, 0.0f);
+    if (bisect) mid = 0.5f * (x0 + hi);
+    if (!(mid > lo && mid < hi)) mid = 0.5f * (x0 + hi);
+    if (!(mid > lo && mid < hi)) return hi;  // no float strictly between: all of (lo, hi] is hi
     const double before = c_hi - c_lo;
-    const auto c = static_cast<double>(count_pairs_le(a, mid));
+    const auto c = static_cast<double>(count_pairs_le(a, m, mid));
+    if (c == kk) return extreme_distance(a, m, mid, true);       // the k-th is the largest <= mid
+    if (c == kk - 1) return extreme_distance(a, m, mid, false);  // ... or the smallest > mid
     if (c >= kk) {
       hi = mid;
       c_hi = c;
@@ -140,29 +186,33 @@ double cutoff_sorted(const std::vector<double>& a, double fraction) {
       c_lo = c;
     }
     bisect = (c_hi - c_lo) > 0.5 * before && it > 0;
-    const double next = c != pc ? mid + (kk - c) * (mid - px) / (c - pc) : 0.5 * (x0 + hi);
+    // Aim between k-1 and k, so that a step lands on one of the shortcuts above.
+    const double target = kk - 0.5;
+    const auto next = static_cast<float>(c != pc ? mid + (target - c) * (mid - px) / (c - pc) : 0.5 * (x0 + hi));
     px = mid;
     pc = c;
     mid = next;
   }
-  std::vector<double> cand;
+  // Enumerate the distances in (lo, hi]: two branch-free merges give, for each i, the run
+  // of j with lo < a[j] - a[i] <= hi.
+  std::vector<float> cand;
   cand.reserve(static_cast<std::size_t>(c_hi - c_lo) + 1);
-  std::size_t j_lo = 0, j_hi = 0;
+  std::vector<std::uint32_t> j_lo(m), j_hi(m);
+  run_ends(a, m, std::max(lo, 0.0f), j_lo);
+  run_ends(a, m, hi, j_hi);
   for (std::size_t i = 0; i < m; ++i) {
-    if (j_lo < i + 1) j_lo = i + 1;
-    if (j_hi < i + 1) j_hi = i + 1;
-    while (j_lo < m && a[j_lo] - a[i] <= lo) ++j_lo;
-    while (j_hi < m && a[j_hi] - a[i] <= hi) ++j_hi;
-    for (std::size_t j = j_lo; j < j_hi; ++j) cand.push_back(a[j] - a[i]);
+    std::size_t j = std::max<std::size_t>(j_lo[i], i + 1);
+    if (lo < 0) j = i + 1;  // nothing is <= lo: every pair up to hi counts
+    for (; j < j_hi[i]; ++j) cand.push_back(a[j] - a[i]);
   }
   const auto r = static_cast<std::ptrdiff_t>(k - static_cast<std::uint64_t>(c_lo) - 1);
   std::nth_element(cand.begin(), cand.begin() + r, cand.end());
   return cand[static_cast<std::size_t>(r)];
 }
 
-std::int64_t argmax_first(const std::vector<double>& delta) {
+std::int64_t argmax_first(const std::vector<float>& delta) {
   std::int64_t s = -1;
-  double best = -1.0;  // Algorithm 1, line 4: delta_max <- -1.
+  float best = -1.0f;  // Algorithm 1, line 4: delta_max <- -1.
   for (std::size_t i = 0; i < delta.size(); ++i) {
     if (delta[i] > best) {  // lines 9-11
       best = delta[i];
@@ -172,8 +222,8 @@ std::int64_t argmax_first(const std::vector<double>& delta) {
   return s;
 }
 
-DensityPeaks density_peaks_sorted(const Sorted& sorted, double dc) {
-  const std::vector<double>& a = sorted.a;
+DensityPeaks density_peaks_sorted(const Sorted& sorted, float dc) {
+  const std::vector<float>& a = sorted.a;
   const std::vector<std::uint32_t>& order = sorted.order;
   const std::size_t m = a.size();
   DensityPeaks r;
@@ -187,12 +237,26 @@ DensityPeaks density_peaks_sorted(const Sorted& sorted, double dc) {
 
   // Eq. (10) by two pointers: neighbours of sorted position p are the run [lo, hi).
   std::vector<std::int32_t> rho_s(m, 0);
-  std::size_t lo = 0, hi = 0;
-  for (std::size_t p = 0; p < m && dc > 0; ++p) {  // dc <= 0: no pair is closer than dc
-    while (a[p] - a[lo] - dc >= 0) ++lo;
-    if (hi < p + 1) hi = p + 1;
-    while (hi < m && a[hi] - a[p] - dc < 0) ++hi;
-    rho_s[p] = static_cast<std::int32_t>(hi - lo - 1);
+  if (dc > 0) {  // dc <= 0: no pair is closer than dc
+    // Branch-free merges: lo(p) = first q with a[p] - a[q] - dc < 0, hi(p) = first q > p with
+    // a[q] - a[p] - dc >= 0; the neighbours of p are the run [lo, hi) without p.
+    std::vector<std::uint32_t> lo_end(m), hi_end(m);
+    std::size_t p = 0, q = 0;
+    while (p < m) {
+      const bool step_q = q < p && a[p] - a[q] - dc >= 0;
+      lo_end[p] = static_cast<std::uint32_t>(q);
+      q += step_q;
+      p += !step_q;
+    }
+    p = 0;
+    q = 0;
+    while (p < m) {
+      const bool step_q = q < m && (q <= p || a[q] - a[p] - dc < 0);
+      hi_end[p] = static_cast<std::uint32_t>(q);
+      q += step_q;
+      p += !step_q;
+    }
+    for (std::size_t t = 0; t < m; ++t) rho_s[t] = static_cast<std::int32_t>(hi_end[t] - lo_end[t] - 1);
   }
 
   // Eq. (11): nearest strictly denser point to the left and to the right (monotone stacks).
@@ -212,13 +276,13 @@ DensityPeaks density_peaks_sorted(const Sorted& sorted, double dc) {
   for (std::size_t p = 0; p < m; ++p) {
     const std::size_t i = order[p];
     r.rho[i] = rho_s[p];
-    double best = INFINITY;
+    float best = INFINITY;
     std::int64_t h = -1;
     auto consider = [&](std::int64_t q) {
       if (q < 0) return;
       // Equal values share rho, so the nearest denser point on a side is unique in value;
       // among equal values take the lowest original index, as the oracle does.
-      const double d = std::fabs(a[p] - a[static_cast<std::size_t>(q)]);
+      const float d = std::fabs(a[p] - a[static_cast<std::size_t>(q)]);
       const auto idx = static_cast<std::int64_t>(order[first[static_cast<std::size_t>(q)]]);
       if (d < best || (d == best && idx < h)) {
         best = d;
@@ -263,10 +327,10 @@ void BccDropParams::validate() const {
     throw std::invalid_argument("bcc: keep_cluster_fraction must be in (0, 1]");
 }
 
-double cutoff_distance_naive(const std::vector<double>& n, double fraction) {
+float cutoff_distance_naive(const std::vector<float>& n, double fraction) {
   const std::size_t m = n.size();
   if (m < 2) return 0.0;
-  std::vector<double> d;
+  std::vector<float> d;
   d.reserve(m * (m - 1) / 2);
   for (std::size_t i = 0; i < m; ++i)
     for (std::size_t j = i + 1; j < m; ++j) d.push_back(std::fabs(n[i] - n[j]));
@@ -275,13 +339,13 @@ double cutoff_distance_naive(const std::vector<double>& n, double fraction) {
   return d[k];
 }
 
-double cutoff_distance(const std::vector<double>& n, double fraction) {
-  std::vector<double> a(n);
+float cutoff_distance(const std::vector<float>& n, double fraction) {
+  std::vector<float> a(n);
   std::sort(a.begin(), a.end());
   return cutoff_sorted(a, fraction);
 }
 
-DensityPeaks density_peaks_naive(const std::vector<double>& n, double dc) {
+DensityPeaks density_peaks_naive(const std::vector<float>& n, float dc) {
   const std::size_t m = n.size();
   DensityPeaks r;
   r.rho.assign(m, 0);
@@ -291,9 +355,9 @@ DensityPeaks density_peaks_naive(const std::vector<double>& n, double dc) {
     for (std::size_t j = 0; j < m; ++j)
       if (j != i && std::fabs(n[i] - n[j]) - dc < 0) ++r.rho[i];  // Eq. (10), N(x)=1 iff x<0
   for (std::size_t i = 0; i < m; ++i) {
-    double best = INFINITY, far = 0.0;
+    float best = INFINITY, far = 0.0f;
     for (std::size_t j = 0; j < m; ++j) {
-      const double d = std::fabs(n[i] - n[j]);
+      const float d = std::fabs(n[i] - n[j]);
       far = std::max(far, d);
       // Eq. (11); among equidistant denser points the lower index wins.
       if (r.rho[j] > r.rho[i] && d < best) {
@@ -307,18 +371,19 @@ DensityPeaks density_peaks_naive(const std::vector<double>& n, double dc) {
   return r;
 }
 
-DensityPeaks density_peaks(const std::vector<double>& n, double dc) {
+DensityPeaks density_peaks(const std::vector<float>& n, float dc) {
   return density_peaks_sorted(sort_values(n), dc);
 }
 
 
-std::vector<double> centroid_distances(const std::vector<Eigen::Vector3f>& points,
+std::vector<float> centroid_distances(const std::vector<Eigen::Vector3f>& points,
                                        Eigen::Vector3d* centroid) {
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
   for (const auto& p : points) p0 += p.cast<double>();
   if (!points.empty()) p0 /= static_cast<double>(points.size());  // Algorithm 1, line 4
-  std::vector<double> n(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) n[i] = (points[i].cast<double>() - p0).norm();
+  std::vector<float> n(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    n[i] = static_cast<float>((points[i].cast<double>() - p0).norm());
   if (centroid) *centroid = p0;
   return n;
 }
@@ -329,15 +394,16 @@ BccDropResult bcc_drop(const std::vector<Eigen::Vector3f>& points, const BccDrop
   res.keep.assign(m, 1);
   res.kept = m;
   if (m == 0) return res;
-  const std::vector<double> n = centroid_distances(points, &res.centroid);
+  const std::vector<float> n = centroid_distances(points, &res.centroid);
   if (params.mode == BccMode::None || m < std::max<std::size_t>(params.min_points, 2)) {
     res.radius = *std::max_element(n.begin(), n.end());
     return res;
   }
   const Sorted sorted = sort_values(n);  // sorted once, shared by every step below
-  res.dc = cutoff_sorted(sorted.a, params.neighbor_fraction);
+  const float dc = cutoff_sorted(sorted.a, params.neighbor_fraction);
+  res.dc = dc;
   if (params.mode == BccMode::Paper) {
-    const DensityPeaks dp = density_peaks_sorted(sorted, res.dc);
+    const DensityPeaks dp = density_peaks_sorted(sorted, dc);
     res.radius = params.lambda * n[static_cast<std::size_t>(dp.s)];
     res.kept = 0;
     for (std::size_t i = 0; i < m; ++i) {
@@ -367,7 +433,7 @@ BccDropResult bcc_drop(const std::vector<Eigen::Vector3f>& points, const BccDrop
     res.keep[i] = (sz == largest || static_cast<double>(sz) >= keep_min) ? 1 : 0;
     if (res.keep[i]) {
       ++res.kept;
-      res.radius = std::max(res.radius, n[i]);
+      res.radius = std::max(res.radius, static_cast<double>(n[i]));
     }
   }
   return res;

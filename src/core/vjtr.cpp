@@ -181,7 +181,7 @@ SurfaceFit fit_surface(const Crop& c, int x0, int y0, int r, std::size_t min_sup
 }
 
 double tolerance(const VjtrParams& p, double z, double rms) {
-  return p.tol_abs_m + p.tol_sigma * p.noise_coeff * z * z + 2.0 * rms;
+  return p.tol_abs_m + p.tol_sigma * p.noise_coeff * z * z + rms;
 }
 
 /// The object's own surface as the sensor saw it: the valid mask pixels, split into sets

@@ -9,11 +9,11 @@
 namespace objrecon {
 namespace {
 
-std::vector<double> random_values(std::mt19937& rng, std::size_t m, bool ties) {
-  std::uniform_real_distribution<double> u(0.0, 0.3);
+std::vector<float> random_values(std::mt19937& rng, std::size_t m, bool ties) {
+  std::uniform_real_distribution<float> u(0.0f, 0.3f);
   std::uniform_int_distribution<int> q(0, 40);
-  std::vector<double> n(m);
-  for (auto& x : n) x = ties ? 0.005 * q(rng) : u(rng);
+  std::vector<float> n(m);
+  for (auto& x : n) x = ties ? 0.005f * static_cast<float>(q(rng)) : u(rng);
   return n;
 }
 
@@ -31,7 +31,7 @@ TEST(BccDrop, CutoffMatchesBruteForce) {
 TEST(BccDrop, CutoffGivesRequestedMeanNeighbourCount) {
   std::mt19937 rng(3);
   const auto n = random_values(rng, 2000, false);
-  const double dc = cutoff_distance(n, 0.02);
+  const float dc = cutoff_distance(n, 0.02);
   const auto dp = density_peaks(n, dc);
   double mean = 0;
   for (auto r : dp.rho) mean += r;
@@ -44,7 +44,7 @@ TEST(BccDrop, FastDensityPeaksAgreeExactlyWithNaive) {
   for (int trial = 0; trial < 300; ++trial) {
     const std::size_t m = 1 + rng() % 400;
     const auto n = random_values(rng, m, trial % 3 != 0);
-    const double dc = trial % 7 == 0 ? 0.0 : cutoff_distance(n, 0.02 + 0.1 * (trial % 4));
+    const float dc = trial % 7 == 0 ? 0.0f : cutoff_distance(n, 0.02 + 0.1 * (trial % 4));
     const auto fast = density_peaks(n, dc);
     const auto slow = density_peaks_naive(n, dc);
     ASSERT_EQ(fast.rho, slow.rho) << "trial " << trial;
@@ -56,12 +56,12 @@ TEST(BccDrop, FastDensityPeaksAgreeExactlyWithNaive) {
 
 TEST(BccDrop, DensityPeaksHandCase) {
   // Values 0, 1, 1.1, 1.2, 5 with dc = 0.15: rho = 0,1,2,1,0.
-  const std::vector<double> n = {0.0, 1.0, 1.1, 1.2, 5.0};
-  const auto dp = density_peaks(n, 0.15);
+  const std::vector<float> n = {0.0f, 1.0f, 1.1f, 1.2f, 5.0f};
+  const auto dp = density_peaks(n, 0.15f);
   EXPECT_EQ(dp.rho, (std::vector<std::int32_t>{0, 1, 2, 1, 0}));
   EXPECT_EQ(dp.higher[2], -1);                // the density maximum
-  EXPECT_DOUBLE_EQ(dp.delta[2], 5.0 - 1.1);   // max distance by convention
-  EXPECT_NEAR(dp.delta[4], 5.0 - 1.2, 1e-12);  // nearest denser point is 1.2 (rho 1)
+  EXPECT_FLOAT_EQ(dp.delta[2], 5.0f - 1.1f);  // max distance by convention
+  EXPECT_FLOAT_EQ(dp.delta[4], 5.0f - 1.2f);  // nearest denser point is 1.2 (rho 1)
   EXPECT_EQ(dp.s, 2);
 }
 
@@ -85,9 +85,9 @@ TEST(BccDrop, PaperModeFollowsAlgorithmOne) {
   // Oracle: recompute n, d_c, s by the naive definitions and apply line 16.
   Eigen::Vector3d c;
   const auto n = centroid_distances(pts, &c);
-  const double dc = cutoff_distance_naive(n, p.neighbor_fraction);
+  const float dc = cutoff_distance_naive(n, p.neighbor_fraction);
   const auto dp = density_peaks_naive(n, dc);
-  const double radius = p.lambda * n[static_cast<std::size_t>(dp.s)];
+  const double radius = p.lambda * static_cast<double>(n[static_cast<std::size_t>(dp.s)]);
   EXPECT_DOUBLE_EQ(r.radius, radius);
   for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(r.keep[i], n[i] < radius ? 1 : 0);
   for (std::size_t i = 500; i < pts.size(); ++i) EXPECT_EQ(r.keep[i], 0) << "outlier kept";

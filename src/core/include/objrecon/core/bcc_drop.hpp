@@ -42,23 +42,24 @@ struct BccDropParams {
 /// Density-peak quantities of Eq. (10)-(11) over the 1D values n_i.
 struct DensityPeaks {
   std::vector<std::int32_t> rho;  ///< Eq. (10): #{j != i : |n_i - n_j| < d_c}.
-  std::vector<double> delta;      ///< Eq. (11); max_j |n_i - n_j| where no denser point exists.
+  std::vector<float> delta;       ///< Eq. (11); max_j |n_i - n_j| where no denser point exists.
   std::vector<std::int64_t> higher;  ///< Nearest strictly denser point, or -1.
   std::int64_t s = -1;            ///< argmax delta, lowest index among ties (Algorithm 1).
 };
 
 /// The cut-off distance d_c: the K-th smallest of the m(m-1)/2 pairwise distances
 /// |n_i - n_j|, K = max(1, round(fraction * m(m-1)/2)). Exact, O(m log m) expected.
-/// Returns 0 for m < 2.
-[[nodiscard]] double cutoff_distance(const std::vector<double>& n, double fraction);
+/// Returns 0 for m < 2. Distances are single precision (0.1 um at 1 m), which halves the
+/// memory traffic; the oracle uses the same values, so the two agree exactly.
+[[nodiscard]] float cutoff_distance(const std::vector<float>& n, double fraction);
 /// Brute-force oracle of cutoff_distance, O(m^2).
-[[nodiscard]] double cutoff_distance_naive(const std::vector<double>& n, double fraction);
+[[nodiscard]] float cutoff_distance_naive(const std::vector<float>& n, double fraction);
 
 /// Eq. (10)-(11) and Algorithm 1 lines 4-14 in O(m log m): sort, two pointers for rho,
 /// nearest-greater scans for delta.
-[[nodiscard]] DensityPeaks density_peaks(const std::vector<double>& n, double dc);
+[[nodiscard]] DensityPeaks density_peaks(const std::vector<float>& n, float dc);
 /// The same by the definitions, O(m^2). Test oracle; results agree exactly.
-[[nodiscard]] DensityPeaks density_peaks_naive(const std::vector<double>& n, double dc);
+[[nodiscard]] DensityPeaks density_peaks_naive(const std::vector<float>& n, float dc);
 
 struct BccDropResult {
   std::vector<std::uint8_t> keep;  ///< 1 = in P_in, per input point.
@@ -69,7 +70,7 @@ struct BccDropResult {
 };
 
 /// n_i = ||p_i - p0|| with p0 the centroid (Algorithm 1, line 4).
-[[nodiscard]] std::vector<double> centroid_distances(const std::vector<Eigen::Vector3f>& points,
+[[nodiscard]] std::vector<float> centroid_distances(const std::vector<Eigen::Vector3f>& points,
                                                      Eigen::Vector3d* centroid = nullptr);
 
 /// Runs BCC-Drop on one object's points. Params must be valid.

@@ -1,0 +1,252 @@
+// VJTR against analytic scenes: a tilted plane seen through a pinhole with skew, with holes,
+// background and occluder depth bled across the mask contour, mixed pixels, and a concave
+// object of two separate surfaces.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "objrecon/core/camera.hpp"
+#include "objrecon/core/reconstruct.hpp"
+#include "objrecon/core/vjtr.hpp"
+
+namespace objrecon {
+namespace {
+
+constexpr int kW = 160, kH = 120;
+
+Intrinsics camera() {
+  Intrinsics K;
+  K.fx = 200;
+  K.fy = 210;
+  K.cx = 80.5;
+  K.cy = 60.25;
+  K.skew = 0.7;
+  return K;
+}
+
+/// Depth of the plane n.X = d along the ray of pixel (u, v).
+double plane_depth(const Intrinsics& K, double u, double v, const Eigen::Vector3d& n, double d) {
+  const Eigen::Vector3d r = pixel_ray(K, u, v);
+  return d / n.dot(r);
+}
+
+struct Scene {
+  Frame frame;
+  Instance inst;
+  Eigen::Vector3d n{0.2, -0.1, 1.0};
+  double d = 1.0;
+};
+
+/// A tilted plane filling the frame; the instance is the box [30, 130) x [20, 100).
+Scene plane_scene() {
+  Scene s;
+  s.n.normalize();
+  s.frame.intrinsics = camera();
+  s.frame.color = ColorImage(kW, kH, Rgb8{10, 20, 30});
+  s.frame.depth = DepthImage(kW, kH, 0.0f);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      s.frame.depth.at(u, v) = static_cast<float>(plane_depth(s.frame.intrinsics, u, v, s.n, s.d));
+      s.frame.color.at(u, v) = Rgb8{static_cast<std::uint8_t>(u), static_cast<std::uint8_t>(v), 7};
+    }
+  s.inst.mask = MaskImage(kW, kH, 0);
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 130; ++u) s.inst.mask.at(u, v) = 1;
+  s.inst.class_id = 4;
+  s.inst.class_name = "box";
+  s.inst.box = mask_bbox(s.inst.mask);
+  return s;
+}
+
+/// Largest depth error of the output against the plane, metres.
+double max_plane_error(const Scene& s, const VjtrResult& r) {
+  double worst = 0;
+  for (const auto& p : r.points) {
+    const double z = plane_depth(s.frame.intrinsics, p.u, p.v, s.n, s.d);
+    const Eigen::Vector3d truth = backproject(s.frame.intrinsics, p.u, p.v, z);
+    worst = std::max(worst, (p.p.cast<double>() - truth).norm());
+  }
+  return worst;
+}
+
+TEST(Camera, BackprojectInvertsProjectWithSkew) {
+  const Intrinsics K = camera();
+  const Eigen::Vector3d p(0.13, -0.07, 1.7);
+  const Eigen::Vector2d uv = project(K, p);
+  EXPECT_LT((backproject(K, uv.x(), uv.y(), p.z()) - p).norm(), 1e-12);
+  // Eq. (1): tau [u v 1]^T = F_I W with tau = Z.
+  const Eigen::Vector3d h = K.matrix() * p;
+  EXPECT_NEAR(h.x() / h.z(), uv.x(), 1e-12);
+  EXPECT_NEAR(h.y() / h.z(), uv.y(), 1e-12);
+}
+
+TEST(Vjtr, StrideLatticeSelectsAFifthAndCoversEveryPixel) {
+  EXPECT_EQ(stride_lattice_offset(5), 2);
+  const Scene s = plane_scene();
+  const auto sel = select_points(s.inst.mask, s.inst.box, PointSelection::Stride, 5);
+  EXPECT_EQ(sel.size(), 100u * 80u / 5u);
+  // Every mask pixel lies within sqrt(5)/sqrt(2) ~ 1.58 px of a selected pixel.
+  MaskImage chosen(kW, kH, 0);
+  for (auto i : sel) chosen.at(s.inst.box.u0 + static_cast<int>(i % 100), s.inst.box.v0 + static_cast<int>(i / 100)) = 1;
+  for (int v = 21; v < 99; ++v)
+    for (int u = 31; u < 129; ++u) {
+      bool near = false;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -2; du <= 2; ++du) near |= du * du + dv * dv <= 2.5 && chosen.at(u + du, v + dv);
+      ASSERT_TRUE(near) << u << "," << v;
+    }
+  EXPECT_EQ(select_points(s.inst.mask, s.inst.box, PointSelection::All, 5).size(), 8000u);
+  EXPECT_EQ(select_points(s.inst.mask, s.inst.box, PointSelection::Contour, 5).size(), 2u * (100 + 80) - 4);
+}
+
+TEST(Vjtr, CleanPlaneIsReconstructedExactlyWithProvenance) {
+  const Scene s = plane_scene();
+  VjtrParams p;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  const auto r = vjtr(s.frame, s.inst, 3, p);
+  EXPECT_EQ(r.w, 8000u);
+  EXPECT_EQ(r.k, 1600u);
+  EXPECT_EQ(r.points.size(), r.k);
+  EXPECT_EQ(r.repaired + r.recovered, 0u);
+  EXPECT_LT(max_plane_error(s, r), 1e-6);
+  for (const auto& pt : r.points) {
+    EXPECT_EQ(pt.instance, 3);
+    EXPECT_EQ(pt.class_id, 4);
+    EXPECT_EQ(pt.color, s.frame.color.at(pt.u, pt.v));
+    EXPECT_TRUE(s.inst.mask.at(pt.u, pt.v));
+  }
+}
+
+TEST(Vjtr, DefaultDropsTheContourRing) {
+  const Scene s = plane_scene();
+  const auto r = vjtr(s.frame, s.inst, 1, VjtrParams{});
+  for (const auto& pt : r.points) {
+    EXPECT_TRUE(pt.u > 30 && pt.u < 129 && pt.v > 20 && pt.v < 99) << pt.u << "," << pt.v;
+  }
+  EXPECT_LT(max_plane_error(s, r), 1e-6);
+}
+
+TEST(Vjtr, HolesAreRecoveredOnTheSurface) {
+  Scene s = plane_scene();
+  std::mt19937 rng(4);
+  std::uniform_int_distribution<int> U(35, 124), V(25, 94);
+  for (int i = 0; i < 800; ++i) s.frame.depth.at(U(rng), V(rng)) = 0.0f;
+  for (int v = 50; v < 58; ++v)
+    for (int u = 60; u < 70; ++u) s.frame.depth.at(u, v) = 0.0f;  // a large hole
+  VjtrParams p;
+  const auto surf = vjtr(s.frame, s.inst, 1, p);
+  EXPECT_GT(surf.recovered, 100u);
+  EXPECT_LT(max_plane_error(s, surf), 2e-4);  // a plane in inverse depth is exact
+  p.depth = DepthMode::Raw;
+  const auto raw = vjtr(s.frame, s.inst, 1, p);
+  EXPECT_EQ(raw.recovered, 0u);
+  EXPECT_LT(raw.points.size(), surf.points.size());
+  p.depth = DepthMode::Recover;  // paper: 5x5 mask-restricted mean
+  const auto rec = vjtr(s.frame, s.inst, 1, p);
+  EXPECT_GT(rec.recovered, 100u);
+  EXPECT_LT(max_plane_error(s, rec), 5e-3);
+}
+
+/// Puts foreign depth into the mask's outer `width` px on the right side.
+void bleed_right(Scene& s, int width, float depth_offset) {
+  for (int v = 20; v < 100; ++v)
+    for (int u = 130 - width; u < 130; ++u) s.frame.depth.at(u, v) += depth_offset;
+}
+
+TEST(Vjtr, BackgroundBleedIsRepairedOrDropped) {
+  for (int width : {3, 8, 14}) {
+    Scene s = plane_scene();
+    bleed_right(s, width, 0.30f);
+    const auto r = vjtr(s.frame, s.inst, 1, VjtrParams{});
+    EXPECT_LT(max_plane_error(s, r), 5e-3) << "bleed width " << width;
+    EXPECT_GT(r.points.size(), 0.9 * static_cast<double>(r.k)) << "bleed width " << width;
+    VjtrParams raw;
+    raw.depth = DepthMode::Raw;
+    EXPECT_GT(max_plane_error(s, vjtr(s.frame, s.inst, 1, raw)), 0.2);  // the oracle can fail
+  }
+}
+
+TEST(Vjtr, OccluderBleedAndMixedPixelsAreRemoved) {
+  Scene s = plane_scene();
+  bleed_right(s, 4, -0.08f);  // an occluder 8 cm in front
+  for (int u = 30; u < 130; ++u) s.frame.depth.at(u, 20) += 0.025f;  // mixed pixels, 25 mm off
+  for (int u = 30; u < 130; ++u) s.frame.depth.at(u, 21) += 0.003f;  // within sensor noise
+  VjtrParams p;
+  p.drop_within_px = 0;
+  const auto r = vjtr(s.frame, s.inst, 1, p);
+  EXPECT_LT(max_plane_error(s, r), 5e-3);
+  EXPECT_GT(r.repaired, 0u);
+}
+
+TEST(Vjtr, ConcaveObjectKeepsBothSurfaces) {
+  // A mug seen from above: its inside, 6 cm deeper, is a surface of its own.
+  Scene s = plane_scene();
+  for (int v = 40; v < 80; ++v)
+    for (int u = 55; u < 105; ++u) s.frame.depth.at(u, v) += 0.06f;
+  VjtrParams p;
+  const auto r = vjtr(s.frame, s.inst, 1, p);
+  std::size_t inside = 0;
+  for (const auto& pt : r.points) {
+    const bool in = pt.u >= 57 && pt.u < 103 && pt.v >= 42 && pt.v < 78;
+    if (!in) continue;
+    ++inside;
+    const double z = plane_depth(s.frame.intrinsics, pt.u, pt.v, s.n, s.d) + 0.06;
+    EXPECT_NEAR(pt.p.z(), z, 1e-5);
+  }
+  EXPECT_GT(inside, 300u);
+}
+
+TEST(Vjtr, EmptyMaskGivesNoPointsAndBadInputThrows) {
+  Scene s = plane_scene();
+  Instance empty;
+  empty.mask = MaskImage(kW, kH, 0);
+  EXPECT_TRUE(vjtr(s.frame, empty, 1, VjtrParams{}).points.empty());
+  Instance wrong;
+  wrong.mask = MaskImage(10, 10, 1);
+  EXPECT_THROW((void)vjtr(s.frame, wrong, 1, VjtrParams{}), std::invalid_argument);
+  VjtrParams p;
+  p.stride = 0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.tol_abs_m = std::nan("");
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  EXPECT_THROW((void)parse_point_selection("every"), std::invalid_argument);
+  EXPECT_THROW((void)parse_depth_mode("learned"), std::invalid_argument);
+}
+
+TEST(Reconstruct, OverlapGoesToTheEarlierInstanceAndNormalizeIsOptional) {
+  Scene s = plane_scene();
+  Instance second = s.inst;
+  second.mask = MaskImage(kW, kH, 0);
+  for (int v = 20; v < 100; ++v)
+    for (int u = 100; u < 150; ++u) second.mask.at(u, v) = 1;
+  second.class_id = 9;
+  ReconstructParams rp;
+  const auto rec = reconstruct(s.frame, {s.inst, second}, rp);
+  ASSERT_EQ(rec.objects.size(), 2u);
+  EXPECT_EQ(rec.instances.at(110, 50), 1);  // overlap: the first instance
+  EXPECT_EQ(rec.instances.at(140, 50), 2);
+  EXPECT_EQ(rec.objects[1].w, 20u * 80u);
+  for (const auto& pt : rec.objects[1].points) {
+    EXPECT_GE(pt.u, 130);
+    EXPECT_EQ(pt.instance, 2);
+    EXPECT_EQ(pt.class_id, 9);
+  }
+  rp.normalize = true;  // Eq. (12)-(14)
+  const auto nrm = reconstruct(s.frame, {s.inst}, rp);
+  float lo = 1, hi = 0;
+  for (const auto& pt : nrm.objects[0].points) {
+    lo = std::min({lo, pt.p.x(), pt.p.y(), pt.p.z()});
+    hi = std::max({hi, pt.p.x(), pt.p.y(), pt.p.z()});
+  }
+  EXPECT_FLOAT_EQ(lo, 0.0f);
+  EXPECT_FLOAT_EQ(hi, 1.0f);
+  const ColorImage rgb = segmented_rgb(s.frame, rec.instances);
+  EXPECT_EQ(rgb.at(5, 5), (Rgb8{0, 0, 0}));
+  EXPECT_EQ(rgb.at(50, 50), s.frame.color.at(50, 50));
+}
+
+}  // namespace
+}  // namespace objrecon
