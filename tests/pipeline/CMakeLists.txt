@@ -1,0 +1,2 @@
+find_package(nlohmann_json 3 REQUIRED)
+objrecon_add_test(test_runner SOURCES test_runner.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)

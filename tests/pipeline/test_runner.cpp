@@ -1,0 +1,141 @@
+// The runner over an in-memory recording: outputs, their agreement, timings, and errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "objrecon/core/camera.hpp"
+#include "objrecon/io/cloud_io.hpp"
+#include "objrecon/io/image_io.hpp"
+#include "objrecon/pipeline/runner.hpp"
+#include "objrecon/segment/ground_truth.hpp"
+
+namespace objrecon {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A plane at 1 m with two boxes in front, labelled 1 and 2; frame `fail_at` throws.
+class FakeSource final : public io::FrameSource {
+ public:
+  FakeSource(std::size_t n, std::size_t fail_at) : n_(n), fail_at_(fail_at) {}
+  std::optional<std::size_t> size() const override { return n_; }
+  std::optional<Frame> next() override {
+    if (pos_ >= n_) return std::nullopt;
+    const std::size_t i = pos_++;
+    if (i == fail_at_) throw io::IoError("fake/" + std::to_string(i) + "-depth.png: corrupt PNG");
+    Frame f;
+    f.index = i;
+    f.id = "f" + std::to_string(i);
+    f.intrinsics = Intrinsics{300, 300, 80, 60, 0};
+    f.color = ColorImage(160, 120, Rgb8{200, 200, 200});
+    f.depth = DepthImage(160, 120, 1.0f);
+    LabelImage label(160, 120, 0);
+    for (int v = 30; v < 90; ++v)
+      for (int u = 20; u < 70; ++u) {
+        f.depth.at(u, v) = 0.8f;
+        label.at(u, v) = 1;
+      }
+    for (int v = 40; v < 100; ++v)
+      for (int u = 90; u < 140; ++u) {
+        f.depth.at(u, v) = 0.7f;
+        label.at(u, v) = 2;
+      }
+    f.gt_label = label;
+    return f;
+  }
+  void seek(std::size_t index) override { pos_ = index; }
+  std::string description() const override { return "fake"; }
+
+ private:
+  std::size_t n_, fail_at_, pos_ = 0;
+};
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("objrecon_runner_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(Runner, WritesConsistentOutputsForEveryFrame) {
+  FakeSource src(5, 99);
+  segment::GroundTruthSegmenter seg({{"", "left", "right"}});
+  pipeline::RunOptions o;
+  o.out_dir = fresh_dir("ok");
+  o.segmenter_name = seg.name();
+  std::size_t calls = 0;
+  const auto sum = pipeline::run(src, seg, o, [&](std::size_t done, std::size_t total) {
+    ++calls;
+    EXPECT_EQ(total, 5u);
+    EXPECT_LE(done, total);
+  });
+  EXPECT_EQ(sum.frames, 5u);
+  EXPECT_EQ(calls, 5u);
+  EXPECT_GT(sum.fps_compute, 0);
+  EXPECT_GT(sum.fps_end_to_end, 0);
+  for (int i = 0; i < 5; ++i) {
+    const std::string id = "f" + std::to_string(i);
+    const auto pts = io::read_ply(o.out_dir / (id + ".ply"));
+    const auto inst = io::read_label_png16(o.out_dir / (id + "-instances.png"));
+    std::ifstream js(o.out_dir / (id + ".json"));
+    const auto j = nlohmann::json::parse(js);
+    ASSERT_EQ(j["instances"].size(), 2u);
+    std::size_t kept = 0;
+    for (const auto& e : j["instances"]) kept += e["kept"].get<std::size_t>();
+    EXPECT_EQ(kept, pts.size());
+    EXPECT_EQ(j["instances"][0]["class_name"], "left");
+    EXPECT_EQ(j["instances"][0]["w"], 50 * 60);
+    for (const char* s : {"read", "segment", "vjtr", "bcc_drop", "write"}) EXPECT_TRUE(j["stage_ms"].contains(s)) << s;
+    for (const auto& p : pts) {
+      EXPECT_EQ(inst.at(p.u, p.v), p.instance);  // ids of the PLY match the instance image
+      const float z = p.instance == 1 ? 0.8f : 0.7f;
+      EXPECT_NEAR(p.p.z(), z, 1e-5);
+      EXPECT_EQ(p.class_id, p.instance);
+    }
+  }
+  std::ifstream ss(o.out_dir / "summary.json");
+  const auto s = nlohmann::json::parse(ss);
+  EXPECT_EQ(s["frames"], 5);
+  EXPECT_TRUE(s["stage_ms"]["vjtr"].contains("median"));
+  EXPECT_GT(s["fps_end_to_end"].get<double>(), 0);
+}
+
+TEST(Runner, AReadErrorStopsTheRunAndLeavesNoSummary) {
+  FakeSource src(6, 3);
+  segment::GroundTruthSegmenter seg{segment::GroundTruthParams{}};
+  pipeline::RunOptions o;
+  o.out_dir = fresh_dir("fail");
+  try {
+    (void)pipeline::run(src, seg, o);
+    FAIL() << "expected an IoError";
+  } catch (const io::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("fake/3-depth.png"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(o.out_dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(o.out_dir / "f3.ply"));
+  for (const auto& e : fs::directory_iterator(o.out_dir))  // no temp files left behind
+    EXPECT_TRUE(e.path().extension() == ".ply" || e.path().extension() == ".png" ||
+                e.path().extension() == ".json")
+        << e.path();
+}
+
+TEST(Runner, MaxFramesAndNoOutputDir) {
+  FakeSource src(10, 99);
+  segment::GroundTruthSegmenter seg{segment::GroundTruthParams{}};
+  pipeline::RunOptions o;
+  o.max_frames = 3;
+  const auto sum = pipeline::run(src, seg, o);
+  EXPECT_EQ(sum.frames, 3u);
+  o.recon.threads = 0;
+  EXPECT_THROW((void)pipeline::run(src, seg, o), std::invalid_argument);
+}
+
+TEST(Runner, MedianOfEvenAndOdd) {
+  EXPECT_DOUBLE_EQ(pipeline::median({3, 1, 2}), 2);
+  EXPECT_DOUBLE_EQ(pipeline::median({4, 1, 2, 3}), 2.5);
+  EXPECT_DOUBLE_EQ(pipeline::median({}), 0);
+}
+
+}  // namespace
+}  // namespace objrecon
