@@ -4,7 +4,9 @@ add_library(objrecon_segment
   organized_cloud.cpp
   plane.cpp
   geometric.cpp
-  grid_labels.cpp
+  regions.cpp
+  components.cpp
+  table.cpp
   masks.cpp
 )
 add_library(objrecon::segment ALIAS objrecon_segment)

@@ -28,6 +28,11 @@ void GeometricParams::validate() const {
   if (!(cavity_max_plane_contact >= 0.0 && cavity_max_plane_contact <= 1.0)) bad("cavity_max_plane_contact must be in [0, 1]");
   if (!(cavity_rim_tol >= 0.0)) bad("cavity_rim_tol must be >= 0");
   if (!(cavity_min_rim_ratio >= 0.0)) bad("cavity_min_rim_ratio must be >= 0");
+  if (!(table_tol_abs >= 0.0) || !(table_tol_quad >= 0.0) || table_tol_abs + table_tol_quad <= 0.0) {
+    bad("table_tol_abs and table_tol_quad must be >= 0, not both 0");
+  }
+  if (table_window < 1) bad("table_window must be >= 1");
+  if (invalid_reach < 0) bad("invalid_reach must be >= 0");
   if (!(max_base_height >= 0.0)) bad("max_base_height must be >= 0");
   if (!(max_height > 0.0)) bad("max_height must be > 0");
   if (!(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0)) bad("min_inside_fraction must be in [0, 1]");
@@ -52,10 +57,11 @@ float concave_angle(const OrganizedCloud& c, std::size_t a, std::size_t b) {
 struct Classified {
   std::vector<CellClass> cls;
   std::vector<float> strength;
+  std::vector<Eigen::Vector3f> colour;  // Smoothed opponent colour per cell.
 };
 
 // Cells: invalid, plane, or object; object cells get their boundary strength B.
-Classified classify(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p) {
+Classified classify(const OrganizedCloud& c, const detail::Table& table, const GeometricParams& p) {
   Classified out;
   out.cls.assign(c.size(), CellClass::Invalid);
   out.strength.assign(c.size(), 0.0f);
@@ -71,7 +77,9 @@ Classified classify(const OrganizedCloud& c, const PlaneFit& fit, const Geometri
                            wi * (x.x() + x.y() + x.z()) * 0.57735f);
   };
   // Opponent colours, 3x3 box-filtered against sensor noise.
-  std::vector<Eigen::Vector3f> tmp(c.size()), col(c.size());
+  std::vector<Eigen::Vector3f> tmp(c.size());
+  std::vector<Eigen::Vector3f>& col = out.colour;
+  col.resize(c.size());
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       Eigen::Vector3f s = Eigen::Vector3f::Zero();
@@ -92,7 +100,7 @@ Classified classify(const OrganizedCloud& c, const PlaneFit& fit, const Geometri
         const std::size_t i = c.index(u, v);
         if (!c.valid(i)) continue;
         const Eigen::Vector3f& x = c.points[i];
-        if (fit.found && fit.plane.distance(x.cast<double>()) < plane_tolerance(p.plane, x.z())) {
+        if (table.found() && table.height[i] < p.table_tol_abs + p.table_tol_quad * x.z() * x.z()) {
           out.cls[i] = CellClass::Plane;
           continue;
         }
@@ -132,13 +140,15 @@ GeometricResult GeometricSegmenter::segment_detailed(const Frame& frame) const {
   res.cloud = make_organized_cloud(frame, p.cloud, p.threads);
   const OrganizedCloud& c = res.cloud;
   res.plane = fit_support_plane(c, p.plane);
-  Classified k = classify(c, res.plane, p);
+  const detail::Table table = detail::make_table(c, res.plane, p);
+  Classified k = classify(c, table, p);
   detail::GridLabels labels = detail::watershed_regions(c, k.cls, k.strength, p);
   detail::merge_regions(c, k.cls, k.strength, p, labels);
-  detail::filter_components(c, res.plane, p, labels);
-  if (res.plane.found) detail::merge_occluded(c, k.cls, res.plane, p, labels);
+  detail::filter_components(c, table, p, labels);
+  detail::merge_occluded(c, k.cls, table, p, labels);
+  detail::claim_invalid(c, k.cls, k.colour, p, labels);
   detail::fill_holes(c, k.cls, p.cloud.depth_jump_at_1m, labels);
-  res.instances = detail::full_resolution_instances(frame, c, res.plane, p, labels);
+  res.instances = detail::full_resolution_instances(frame, c, table, p, labels);
   res.cell_class.resize(k.cls.size());
   std::transform(k.cls.begin(), k.cls.end(), res.cell_class.begin(),
                  [](CellClass x) { return static_cast<std::uint8_t>(x); });

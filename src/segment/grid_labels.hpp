@@ -1,7 +1,10 @@
 // Private steps of the geometric segmenter on the cell grid (see geometric.hpp).
 #pragma once
 
+#include <cstddef>
+#include <algorithm>
 #include <cstdint>
+#include <numeric>
 #include <vector>
 
 #include "objrecon/segment/geometric.hpp"
@@ -10,11 +13,65 @@ namespace objrecon::segment::detail {
 
 enum class CellClass : std::uint8_t { Invalid, Plane, Object };
 
+/// The support surface: the fitted plane plus a smooth local offset (sensor warp, a bent board).
+struct Table {
+  const PlaneFit* fit = nullptr;  ///< Null or !found: no table.
+  std::vector<float> offset;      ///< Per cell: local table height over the plane, metres.
+  std::vector<float> height;      ///< Per valid cell: height over the local table, metres.
+  [[nodiscard]] bool found() const { return fit != nullptr && fit->found; }
+  /// Whether a point at depth z and height h over the plane (before the local offset of cell i)
+  /// lies on or below the table.
+  [[nodiscard]] bool on_table(std::size_t i, double h, double z, const GeometricParams& p) const {
+    return found() && h - offset[i] < p.table_tol_abs + p.table_tol_quad * z * z;
+  }
+};
+
+/// Local table offsets: the normalised box mean (table_window cells) of the plane distances of
+/// the plane inliers, refined once without the cells that then lie off the table.
+[[nodiscard]] Table make_table(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p);
+
 /// Component id per cell, -1 = none; ids are 0..count-1.
 struct GridLabels {
   std::vector<int> id;
   int count = 0;
 };
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// Renumbers ids (skipping -1) to 0..n-1 in order of first appearance.
+inline void compact(GridLabels& g) {
+  std::vector<int> map(static_cast<std::size_t>(std::max(g.count, 0)), -1);
+  int next = 0;
+  for (int& x : g.id) {
+    if (x < 0) continue;
+    int& m = map[static_cast<std::size_t>(x)];
+    if (m < 0) m = next++;
+    x = m;
+  }
+  g.count = next;
+}
+
+// Fraction-th order statistic of v (v is reordered).
+inline float quantile(std::vector<float>& v, double fraction) {
+  const auto k = static_cast<std::size_t>(fraction * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
 
 /// Watershed on the boundary strength: seeds are depth-continuous regions of object cells with
 /// strength < seed_level (at least min_seed_cells); the other object cells join the seed that
@@ -25,19 +82,24 @@ struct GridLabels {
 void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
                    const GeometricParams& p, GridLabels& labels);
 /// Drops components that are too small or not supported by the plane; renumbers the rest.
-void filter_components(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p, GridLabels& labels);
+void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels);
 /// Merges a component B into a component A when B touches (almost) no plane cell, A is B's main
 /// neighbour (also across up to 4 cells without depth or component), and A lies in front of B
 /// along their border: the inside of a cup seen over its rim, a surface seen through a gap.
-void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const PlaneFit& fit,
+void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
                     const GeometricParams& p, GridLabels& labels);
+/// Colour watershed into the cells without depth (up to invalid_reach steps): each is claimed by
+/// the neighbouring component, or by the background (table, unlabelled cells), whose colour
+/// (`colour`, per cell) is closest.
+void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<Eigen::Vector3f>& colour,
+                   const GeometricParams& p, GridLabels& labels);
 /// Gives each component the non-plane, unlabelled cells it encloses, and the components it
 /// encloses that are nowhere in front of it (by more than the depth jump `jump`).
 void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels);
 /// Full-resolution masks: interior pixels copy their cell, border pixels pick the neighbouring
 /// component of closest depth (or none). Sorted by decreasing score.
 [[nodiscard]] std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c,
-                                                              const PlaneFit& fit, const GeometricParams& p,
+                                                              const Table& table, const GeometricParams& p,
                                                               const GridLabels& labels);
 
 }  // namespace objrecon::segment::detail

@@ -12,10 +12,10 @@ namespace {
 
 // Label of a full-resolution pixel on a component border: the 3x3 neighbourhood cell of
 // closest inverse depth that is continuous with the pixel, unless the pixel lies on the plane.
-int border_label(const Frame& f, const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p,
+int border_label(const Frame& f, const OrganizedCloud& c, const Table& table, const GeometricParams& p,
                  const GridLabels& g, int u, int v, int cu, int cv) {
   const float z = f.depth.at(u, v);
-  if (!(z > 0.0f)) return -1;
+  if (!(z > 0.0f)) return g.id[c.index(cu, cv)];  // No depth: the cell's label.
   const float jump = p.cloud.depth_jump_at_1m;
   int best = -1;
   float best_d = 1e30f;
@@ -33,16 +33,16 @@ int border_label(const Frame& f, const OrganizedCloud& c, const PlaneFit& fit, c
       }
     }
   }
-  if (best >= 0 && fit.found) {
+  if (best >= 0 && table.found()) {
     const Eigen::Vector3d x = backproject(f.intrinsics, u, v, z);
-    if (fit.plane.distance(x) < plane_tolerance(p.plane, z)) return -1;
+    if (table.on_table(c.index(cu, cv), table.fit->plane.distance(x), z, p)) return -1;
   }
   return best;
 }
 
 }  // namespace
 
-std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c, const PlaneFit& fit,
+std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c, const Table& table,
                                                 const GeometricParams& p, const GridLabels& g) {
   const int W = f.depth.width, H = f.depth.height, s = c.step;
   // Cells whose 3x3 neighbourhood holds one label are interior; the others need per-pixel work.
@@ -68,7 +68,7 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
       for (int u = 0; u < W; ++u) {
         const int cu = u / s;
         const std::size_t ci = c.index(cu, cv);
-        full.at(u, v) = uniform[ci] ? g.id[ci] : border_label(f, c, fit, p, g, u, v, cu, cv);
+        full.at(u, v) = uniform[ci] ? g.id[ci] : border_label(f, c, table, p, g, u, v, cu, cv);
       }
     }
   });

@@ -18,6 +18,12 @@ namespace objrecon::segment {
 struct GeometricParams {
   CloudParams cloud;  ///< Grid step (default 2 px), depth-jump threshold (0.02 m at 1 m, ~z^2).
   PlaneParams plane;  ///< Support plane RANSAC (fixed seed).
+  /// Cells within table_tol_abs + table_tol_quad * z^2 (metres) of the local table, or below it,
+  /// are table. The local table is the plane plus the mean offset of the plane inliers in a
+  /// window of table_window x table_window cells (follows a warped board or sensor warp).
+  double table_tol_abs = 0.002;
+  double table_tol_quad = 0.003;
+  int table_window = 15;
 
   // Boundaries between objects. Each cell gets a boundary strength
   //   B = concave / crease_deg + colour_weight * min(1, colour_gradient / colour_edge),
@@ -39,7 +45,7 @@ struct GeometricParams {
   /// packaging stays whole), it only tips the balance where a crease is weak.
   double colour_weight = 0.5;
   double seed_level = 0.5;
-  double merge_level = 1.0;
+  double merge_level = 1.3;
   int min_seed_cells = 4;  ///< Smaller seed regions are flooded by their neighbours.
 
   // Container insides. A component B joins its main neighbour A when A occludes B along their
@@ -50,6 +56,11 @@ struct GeometricParams {
   double cavity_max_plane_contact = 0.02;
   double cavity_rim_tol = 0.01;
   double cavity_min_rim_ratio = 1.0;
+
+  /// Cells without depth up to this many cells from valid ones join the neighbour (a component
+  /// or the background) of most similar colour, in increasing colour difference: a black cap or
+  /// shiny lid joins its object, an infrared shadow on the table stays background.
+  int invalid_reach = 8;
 
   // Support area.
   /// Objects must stand on the plane or on other objects: the lowest point of a component must be

@@ -1,187 +1,13 @@
-#include "grid_labels.hpp"
-
+// Component filtering, cavity merging and hole filling (private steps, see grid_labels.hpp).
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <unordered_map>
+
+#include "grid_labels.hpp"
 
 namespace objrecon::segment::detail {
 
-namespace {
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-// Renumbers ids (skipping -1) to 0..n-1 in order of first appearance.
-void compact(GridLabels& g) {
-  std::vector<int> map(static_cast<std::size_t>(std::max(g.count, 0)), -1);
-  int next = 0;
-  for (int& x : g.id) {
-    if (x < 0) continue;
-    int& m = map[static_cast<std::size_t>(x)];
-    if (m < 0) m = next++;
-    x = m;
-  }
-  g.count = next;
-}
-
-// Fraction-th order statistic of v (v is reordered).
-float quantile(std::vector<float>& v, double fraction) {
-  const auto k = static_cast<std::size_t>(fraction * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-// Border evidence between neighbouring cells: their boundary strengths, and the inverse-depth
-// step relative to the depth-jump threshold (2 at the threshold: a depth jump).
-float link_strength(const OrganizedCloud& c, const std::vector<float>& strength, std::size_t a, std::size_t b,
-                    float jump) {
-  const float step = std::abs(1.0f / c.points[a].z() - 1.0f / c.points[b].z()) * (2.0f / jump);
-  return std::max({strength[a], strength[b], step});
-}
-
-}  // namespace
-
-GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls,
-                             const std::vector<float>& strength, const GeometricParams& p) {
-  const std::size_t n = c.size();
-  const float jump = p.cloud.depth_jump_at_1m;
-  const auto seed_level = static_cast<float>(p.seed_level);
-  const int w = c.width;
-  auto linked = [&](std::size_t a, std::size_t b) {
-    return cls[b] == CellClass::Object && depth_continuous(c.points[a].z(), c.points[b].z(), jump);
-  };
-  // Seeds: cells of low strength joined by links of low strength.
-  UnionFind uf(n);
-  auto is_seed = [&](std::size_t i) { return cls[i] == CellClass::Object && strength[i] < seed_level; };
-  auto seed_link = [&](std::size_t a, std::size_t b) {
-    return is_seed(b) && link_strength(c, strength, a, b, jump) < seed_level;
-  };
-  for (int v = 0; v < c.height; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const std::size_t i = c.index(u, v);
-      if (!is_seed(i)) continue;
-      if (u + 1 < w && seed_link(i, i + 1)) uf.unite(static_cast<int>(i), static_cast<int>(i + 1));
-      const std::size_t d = i + static_cast<std::size_t>(w);
-      if (v + 1 < c.height && seed_link(i, d)) uf.unite(static_cast<int>(i), static_cast<int>(d));
-    }
-  }
-  std::vector<int> size(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (is_seed(i)) ++size[static_cast<std::size_t>(uf.find(static_cast<int>(i)))];
-  }
-  GridLabels g;
-  g.id.assign(n, -1);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!is_seed(i)) continue;
-    const int root = uf.find(static_cast<int>(i));
-    if (size[static_cast<std::size_t>(root)] >= p.min_seed_cells) g.id[i] = root;
-  }
-  // Flood in increasing strength with a bucket queue; priorities never drop below the level
-  // being processed, so the queue pointer only moves forward.
-  constexpr int kLevels = 64;
-  constexpr float kMax = 2.0f;
-  auto level = [&](std::size_t i, std::size_t j) {
-    const float x = link_strength(c, strength, i, j, jump);
-    return std::min(kLevels - 1, static_cast<int>(x * (static_cast<float>(kLevels) / kMax)));
-  };
-  std::vector<std::vector<std::size_t>> bucket(kLevels);
-  std::vector<int> from(n, -1);  // Label offered to a queued cell.
-  auto offer = [&](std::size_t i, int cur) {
-    const int u = static_cast<int>(i % static_cast<std::size_t>(w)), v = static_cast<int>(i / static_cast<std::size_t>(w));
-    const std::size_t nb[4] = {i + 1, i - 1, i + static_cast<std::size_t>(w), i - static_cast<std::size_t>(w)};
-    const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
-    for (int k = 0; k < 4; ++k) {
-      const std::size_t j = nb[k];
-      if (!ok[k] || g.id[j] >= 0 || from[j] >= 0 || !linked(i, j)) continue;
-      from[j] = g.id[i];
-      bucket[static_cast<std::size_t>(std::max(cur, level(i, j)))].push_back(j);
-    }
-  };
-  for (std::size_t i = 0; i < n; ++i) {
-    if (g.id[i] >= 0) offer(i, 0);
-  }
-  for (int cur = 0; cur < kLevels; ++cur) {
-    auto& q = bucket[static_cast<std::size_t>(cur)];
-    while (!q.empty()) {
-      const std::size_t i = q.back();
-      q.pop_back();
-      if (g.id[i] >= 0) continue;
-      g.id[i] = from[i];
-      offer(i, cur);
-    }
-  }
-  // Object cells no seed reached: regions of their own.
-  UnionFind rest(n);
-  auto orphan = [&](std::size_t i) { return cls[i] == CellClass::Object && g.id[i] < 0; };
-  for (int v = 0; v < c.height; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const std::size_t i = c.index(u, v);
-      if (!orphan(i)) continue;
-      if (u + 1 < w && orphan(i + 1) && linked(i, i + 1)) rest.unite(static_cast<int>(i), static_cast<int>(i + 1));
-      const std::size_t d = i + static_cast<std::size_t>(w);
-      if (v + 1 < c.height && orphan(d) && linked(i, d)) rest.unite(static_cast<int>(i), static_cast<int>(d));
-    }
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (orphan(i)) g.id[i] = rest.find(static_cast<int>(i));
-  }
-  g.count = static_cast<int>(n);
-  compact(g);
-  return g;
-}
-
-void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
-                   const GeometricParams& p, GridLabels& labels) {
-  (void)cls;
-  const float jump = p.cloud.depth_jump_at_1m;
-  struct Border {
-    double sum = 0.0;
-    int count = 0;
-  };
-  std::unordered_map<std::uint64_t, Border> borders;
-  auto visit = [&](std::size_t a, std::size_t b) {
-    const int la = labels.id[a], lb = labels.id[b];
-    if (la < 0 || lb < 0 || la == lb) return;
-    const auto key = (static_cast<std::uint64_t>(std::min(la, lb)) << 32) | static_cast<std::uint32_t>(std::max(la, lb));
-    Border& e = borders[key];
-    e.sum += std::min(2.0f, link_strength(c, strength, a, b, jump));
-    ++e.count;
-  };
-  for (int v = 0; v < c.height; ++v) {
-    for (int u = 0; u < c.width; ++u) {
-      const std::size_t i = c.index(u, v);
-      if (u + 1 < c.width) visit(i, i + 1);
-      if (v + 1 < c.height) visit(i, i + static_cast<std::size_t>(c.width));
-    }
-  }
-  UnionFind uf(static_cast<std::size_t>(labels.count));
-  for (const auto& [key, e] : borders) {
-    if (e.sum < p.merge_level * e.count) {
-      uf.unite(static_cast<int>(key >> 32), static_cast<int>(key & 0xffffffffu));
-    }
-  }
-  for (int& x : labels.id) {
-    if (x >= 0) x = uf.find(x);
-  }
-  compact(labels);
-}
-
-void filter_components(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p, GridLabels& labels) {
+void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels) {
   const auto nl = static_cast<std::size_t>(labels.count);
   std::vector<std::vector<float>> heights(nl);
   std::vector<std::size_t> inside(nl, 0), count(nl, 0);
@@ -190,16 +16,16 @@ void filter_components(const OrganizedCloud& c, const PlaneFit& fit, const Geome
     if (l < 0) continue;
     const auto li = static_cast<std::size_t>(l);
     ++count[li];
-    if (!fit.found) continue;
+    if (!table.found()) continue;
     const Eigen::Vector3d x = c.points[i].cast<double>();
-    heights[li].push_back(static_cast<float>(fit.plane.distance(x)));
-    inside[li] += fit.hull_depth(fit.to_plane(x)) > -p.hull_margin;
+    heights[li].push_back(table.height[i]);
+    inside[li] += table.fit->hull_depth(table.fit->to_plane(x)) > -p.hull_margin;
   }
   const double cell_px = static_cast<double>(c.step) * c.step;
   std::vector<char> keep(nl, 0);
   for (std::size_t l = 0; l < nl; ++l) {
     if (static_cast<double>(count[l]) * cell_px < static_cast<double>(p.min_pixels)) continue;
-    if (fit.found) {
+    if (table.found()) {
       if (static_cast<double>(inside[l]) < p.min_inside_fraction * static_cast<double>(count[l])) continue;
       if (quantile(heights[l], 0.02) > p.max_base_height) continue;
       if (quantile(heights[l], 0.98) > p.max_height) continue;
@@ -212,8 +38,10 @@ void filter_components(const OrganizedCloud& c, const PlaneFit& fit, const Geome
   compact(labels);
 }
 
-void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const PlaneFit& fit,
+void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
                     const GeometricParams& p, GridLabels& labels) {
+  if (!table.found()) return;
+  const PlaneFit& fit = *table.fit;
   const auto nl = static_cast<std::size_t>(labels.count);
   if (nl < 2) return;
   const std::size_t n = c.size();
@@ -286,7 +114,7 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   }
   std::vector<std::vector<float>> heights(nl);
   for (std::size_t i = 0; i < n; ++i) {
-    if (labels.id[i] >= 0) heights[static_cast<std::size_t>(labels.id[i])].push_back(static_cast<float>(fit.plane.distance(c.points[i].cast<double>())));
+    if (labels.id[i] >= 0) heights[static_cast<std::size_t>(labels.id[i])].push_back(table.height[i]);
   }
   std::vector<float> hmax(nl);
   for (std::size_t l = 0; l < nl; ++l) hmax[l] = quantile(heights[l], 0.98);
@@ -299,7 +127,7 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
     const int l = labels.id[i];
     if (l < 0) continue;
     const Eigen::Vector3d x = c.points[i].cast<double>();
-    if (fit.plane.distance(x) >= hmax[static_cast<std::size_t>(l)] - p.cavity_rim_tol) {
+    if (table.height[i] >= hmax[static_cast<std::size_t>(l)] - p.cavity_rim_tol) {
       across[static_cast<std::size_t>(l)].push_back(static_cast<float>(x.dot(lateral)));
     }
   }
@@ -431,6 +259,53 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
     }
   }
   compact(labels);
+}
+
+void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<Eigen::Vector3f>& colour,
+                   const GeometricParams& p, GridLabels& labels) {
+  if (p.invalid_reach == 0) return;
+  constexpr int kBackground = -2;
+  constexpr int kLevels = 64;
+  constexpr float kScale = 0.25f;  // Colour difference units per bucket.
+  const std::size_t n = c.size();
+  const int w = c.width;
+  std::vector<int> owner(n, -1);
+  std::vector<int> depth(n, 0);  // Steps from the nearest valid cell.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cls[i] != CellClass::Invalid) owner[i] = labels.id[i] >= 0 ? labels.id[i] : kBackground;
+  }
+  struct Item {
+    std::size_t cell, from;
+  };
+  std::vector<std::vector<Item>> bucket(kLevels);
+  auto offer = [&](std::size_t from, int cur) {
+    const int u = static_cast<int>(from % static_cast<std::size_t>(w)), v = static_cast<int>(from / static_cast<std::size_t>(w));
+    if (depth[from] >= p.invalid_reach) return;
+    const std::size_t nb[4] = {from + 1, from - 1, from + static_cast<std::size_t>(w), from - static_cast<std::size_t>(w)};
+    const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
+    for (int k = 0; k < 4; ++k) {
+      if (!ok[k] || owner[nb[k]] != -1) continue;
+      const float d = (colour[nb[k]] - colour[from]).norm() * kScale;
+      bucket[static_cast<std::size_t>(std::max(cur, std::min(kLevels - 1, static_cast<int>(d))))].push_back({nb[k], from});
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (owner[i] != -1) offer(i, 0);
+  }
+  for (int cur = 0; cur < kLevels; ++cur) {
+    auto& q = bucket[static_cast<std::size_t>(cur)];
+    while (!q.empty()) {
+      const Item it = q.back();
+      q.pop_back();
+      if (owner[it.cell] != -1) continue;
+      owner[it.cell] = owner[it.from];
+      depth[it.cell] = depth[it.from] + 1;
+      offer(it.cell, cur);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cls[i] == CellClass::Invalid && owner[i] >= 0) labels.id[i] = owner[i];
+  }
 }
 
 }  // namespace objrecon::segment::detail

@@ -1,0 +1,198 @@
+// Watershed regions and their agglomerative merging (private steps, see grid_labels.hpp).
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <unordered_map>
+
+#include "grid_labels.hpp"
+
+namespace objrecon::segment::detail {
+
+namespace {
+
+// Border evidence between neighbouring cells: their boundary strengths, and the inverse-depth
+// step relative to the depth-jump threshold (2 at the threshold: a depth jump).
+float link_strength(const OrganizedCloud& c, const std::vector<float>& strength, std::size_t a, std::size_t b,
+                    float jump) {
+  const float step = std::abs(1.0f / c.points[a].z() - 1.0f / c.points[b].z()) * (2.0f / jump);
+  return std::max({strength[a], strength[b], step});
+}
+
+}  // namespace
+
+GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls,
+                             const std::vector<float>& strength, const GeometricParams& p) {
+  const std::size_t n = c.size();
+  const float jump = p.cloud.depth_jump_at_1m;
+  const auto seed_level = static_cast<float>(p.seed_level);
+  const int w = c.width;
+  auto linked = [&](std::size_t a, std::size_t b) {
+    return cls[b] == CellClass::Object && depth_continuous(c.points[a].z(), c.points[b].z(), jump);
+  };
+  // Seeds: cells of low strength joined by links of low strength.
+  UnionFind uf(n);
+  auto is_seed = [&](std::size_t i) { return cls[i] == CellClass::Object && strength[i] < seed_level; };
+  auto seed_link = [&](std::size_t a, std::size_t b) {
+    return is_seed(b) && link_strength(c, strength, a, b, jump) < seed_level;
+  };
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = c.index(u, v);
+      if (!is_seed(i)) continue;
+      if (u + 1 < w && seed_link(i, i + 1)) uf.unite(static_cast<int>(i), static_cast<int>(i + 1));
+      const std::size_t d = i + static_cast<std::size_t>(w);
+      if (v + 1 < c.height && seed_link(i, d)) uf.unite(static_cast<int>(i), static_cast<int>(d));
+    }
+  }
+  std::vector<int> size(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (is_seed(i)) ++size[static_cast<std::size_t>(uf.find(static_cast<int>(i)))];
+  }
+  GridLabels g;
+  g.id.assign(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!is_seed(i)) continue;
+    const int root = uf.find(static_cast<int>(i));
+    if (size[static_cast<std::size_t>(root)] >= p.min_seed_cells) g.id[i] = root;
+  }
+  // Flood in increasing strength with a bucket queue; priorities never drop below the level
+  // being processed, so the queue pointer only moves forward.
+  constexpr int kLevels = 64;
+  constexpr float kMax = 2.0f;
+  auto level = [&](std::size_t i, std::size_t j) {
+    const float x = link_strength(c, strength, i, j, jump);
+    return std::min(kLevels - 1, static_cast<int>(x * (static_cast<float>(kLevels) / kMax)));
+  };
+  std::vector<std::vector<std::size_t>> bucket(kLevels);
+  std::vector<int> from(n, -1);  // Label offered to a queued cell.
+  auto offer = [&](std::size_t i, int cur) {
+    const int u = static_cast<int>(i % static_cast<std::size_t>(w)), v = static_cast<int>(i / static_cast<std::size_t>(w));
+    const std::size_t nb[4] = {i + 1, i - 1, i + static_cast<std::size_t>(w), i - static_cast<std::size_t>(w)};
+    const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
+    for (int k = 0; k < 4; ++k) {
+      const std::size_t j = nb[k];
+      if (!ok[k] || g.id[j] >= 0 || from[j] >= 0 || !linked(i, j)) continue;
+      from[j] = g.id[i];
+      bucket[static_cast<std::size_t>(std::max(cur, level(i, j)))].push_back(j);
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (g.id[i] >= 0) offer(i, 0);
+  }
+  for (int cur = 0; cur < kLevels; ++cur) {
+    auto& q = bucket[static_cast<std::size_t>(cur)];
+    while (!q.empty()) {
+      const std::size_t i = q.back();
+      q.pop_back();
+      if (g.id[i] >= 0) continue;
+      g.id[i] = from[i];
+      offer(i, cur);
+    }
+  }
+  // Object cells no seed reached: regions of their own.
+  UnionFind rest(n);
+  auto orphan = [&](std::size_t i) { return cls[i] == CellClass::Object && g.id[i] < 0; };
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = c.index(u, v);
+      if (!orphan(i)) continue;
+      if (u + 1 < w && orphan(i + 1) && linked(i, i + 1)) rest.unite(static_cast<int>(i), static_cast<int>(i + 1));
+      const std::size_t d = i + static_cast<std::size_t>(w);
+      if (v + 1 < c.height && orphan(d) && linked(i, d)) rest.unite(static_cast<int>(i), static_cast<int>(d));
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (orphan(i)) g.id[i] = rest.find(static_cast<int>(i));
+  }
+  g.count = static_cast<int>(n);
+  compact(g);
+  return g;
+}
+
+void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
+                   const GeometricParams& p, GridLabels& labels) {
+  (void)cls;
+  const float jump = p.cloud.depth_jump_at_1m;
+  const auto nl = static_cast<std::size_t>(labels.count);
+  struct Border {
+    double sum = 0.0;
+    double count = 0.0;
+  };
+  std::vector<std::unordered_map<int, Border>> adj(nl);
+  auto visit = [&](std::size_t a, std::size_t b) {
+    const int la = labels.id[a], lb = labels.id[b];
+    if (la < 0 || lb < 0 || la == lb) return;
+    const double s = std::min(2.0f, link_strength(c, strength, a, b, jump));
+    for (const auto& [x, y] : {std::pair<int, int>{la, lb}, std::pair<int, int>{lb, la}}) {
+      Border& e = adj[static_cast<std::size_t>(x)][y];
+      e.sum += s;
+      e.count += 1.0;
+    }
+  };
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const std::size_t i = c.index(u, v);
+      if (u + 1 < c.width) visit(i, i + 1);
+      if (v + 1 < c.height) visit(i, i + static_cast<std::size_t>(c.width));
+    }
+  }
+  // Agglomerative merging, weakest border first; the border of a merged region is the union of
+  // its parts' borders, so fragments of one textured object merge before their joint border with
+  // a neighbour is judged as a whole.
+  struct Entry {
+    double mean;
+    int a, b;
+    unsigned va, vb;
+    bool operator<(const Entry& o) const {  // For a min-heap on (mean, a, b).
+      if (mean != o.mean) return mean > o.mean;
+      return a != o.a ? a > o.a : b > o.b;
+    }
+  };
+  std::vector<unsigned> version(nl, 0);
+  std::priority_queue<Entry> heap;
+  auto push = [&](int a, int b, const Border& e) {
+    const double mean = e.sum / e.count;
+    if (mean < p.merge_level) {
+      heap.push({mean, std::min(a, b), std::max(a, b), version[static_cast<std::size_t>(std::min(a, b))],
+                 version[static_cast<std::size_t>(std::max(a, b))]});
+    }
+  };
+  for (std::size_t a = 0; a < nl; ++a) {
+    for (const auto& [b, e] : adj[a]) {
+      if (static_cast<int>(a) < b) push(static_cast<int>(a), b, e);
+    }
+  }
+  UnionFind uf(nl);
+  while (!heap.empty()) {
+    const Entry top = heap.top();
+    heap.pop();
+    const auto ua = static_cast<std::size_t>(top.a), ub = static_cast<std::size_t>(top.b);
+    if (top.va != version[ua] || top.vb != version[ub]) continue;
+    // Keep the region with more neighbours; fold the other into it.
+    const int keep = adj[ua].size() >= adj[ub].size() ? top.a : top.b;
+    const int gone = keep == top.a ? top.b : top.a;
+    auto& ak = adj[static_cast<std::size_t>(keep)];
+    auto& ag = adj[static_cast<std::size_t>(gone)];
+    ak.erase(gone);
+    for (const auto& [o, e] : ag) {
+      if (o == keep) continue;
+      Border& m = ak[o];
+      m.sum += e.sum;
+      m.count += e.count;
+      auto& ao = adj[static_cast<std::size_t>(o)];
+      ao.erase(gone);
+      ao[keep] = m;
+    }
+    ag.clear();
+    uf.parent[static_cast<std::size_t>(gone)] = keep;
+    ++version[static_cast<std::size_t>(keep)];
+    ++version[static_cast<std::size_t>(gone)];
+    for (const auto& [o, e] : ak) push(keep, o, e);
+  }
+  for (int& x : labels.id) {
+    if (x >= 0) x = uf.find(x);
+  }
+  compact(labels);
+}
+
+}  // namespace objrecon::segment::detail
