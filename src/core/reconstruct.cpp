@@ -59,17 +59,26 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   for (const auto& inst : instances) {
     if (!inst.mask.same_size(frame.depth))
       throw std::invalid_argument("reconstruct: an instance mask differs in size from the frame");
-    if (mask_area(inst.mask) < params.min_mask_pixels) continue;
-    const auto id = static_cast<std::uint16_t>(owned.size() + 1);
+    const BBox box = inst.box.empty() ? mask_bbox(inst.mask) : inst.box;
     Instance m = inst;
-    for (std::size_t i = 0; i < m.mask.data.size(); ++i) {
-      if (!m.mask.data[i]) continue;
-      if (out.instances.data[i] == 0) {
-        out.instances.data[i] = id;
-      } else {
-        m.mask.data[i] = 0;
+    std::size_t area = 0;
+    for (int v = box.v0; v < box.v1; ++v)
+      for (int u = box.u0; u < box.u1; ++u) {
+        const std::size_t i = m.mask.index(u, v);
+        if (!m.mask.data[i]) continue;
+        if (out.instances.data[i] == 0) {
+          ++area;
+        } else {
+          m.mask.data[i] = 0;  // owned by an earlier instance
+        }
       }
-    }
+    if (area < params.min_mask_pixels) continue;
+    const auto id = static_cast<std::uint16_t>(owned.size() + 1);
+    for (int v = box.v0; v < box.v1; ++v)
+      for (int u = box.u0; u < box.u1; ++u) {
+        const std::size_t i = m.mask.index(u, v);
+        if (m.mask.data[i]) out.instances.data[i] = id;
+      }
     m.box = mask_bbox(m.mask);
     owned.push_back(std::move(m));
   }

@@ -118,6 +118,7 @@ bool solve_fit(const Crop& c, int x0, int y0, int r, Accept accept, SurfaceFit& 
   using Vec = Eigen::Matrix<double, P, 1>;
   Mat A = Mat::Zero();
   Vec rhs = Vec::Zero();
+  double sw = 0, swii = 0;
   std::size_t n = 0;
   const int xa = std::max(0, x0 - r), xb = std::min(c.w - 1, x0 + r);
   const int ya = std::max(0, y0 - r), yb = std::min(c.h - 1, y0 + r);
@@ -127,9 +128,12 @@ bool solve_fit(const Crop& c, int x0, int y0, int r, Accept accept, SurfaceFit& 
       if (!accept(i)) continue;
       const double dx = x - x0, dy = y - y0;
       const double wgt = 1.0 / (1.0 + dx * dx + dy * dy);
+      const double iz = 1.0 / c.z[i];
       const Vec g = basis<P>(dx, dy);
       A.noalias() += wgt * g * g.transpose();
-      rhs.noalias() += (wgt / c.z[i]) * g;
+      rhs.noalias() += (wgt * iz) * g;
+      sw += wgt;
+      swii += wgt * iz * iz;
       ++n;
     }
   }
@@ -141,43 +145,24 @@ bool solve_fit(const Crop& c, int x0, int y0, int r, Accept accept, SurfaceFit& 
   if (d.minCoeff() <= 1e-6 * d.maxCoeff()) return false;  // support too thin for P terms
   const Vec coef = ldlt.solve(rhs);
   if (!(coef[0] > 0)) return false;
-  double se = 0, sw = 0;
-  for (int y = ya; y <= yb; ++y) {
-    for (int x = xa; x <= xb; ++x) {
-      const std::size_t i = c.at(x, y);
-      if (!accept(i)) continue;
-      const double dx = x - x0, dy = y - y0;
-      const double wgt = 1.0 / (1.0 + dx * dx + dy * dy);
-      const double pz = 1.0 / coef.dot(basis<P>(dx, dy));
-      se += wgt * (pz - c.z[i]) * (pz - c.z[i]);
-      sw += wgt;
-    }
-  }
   fit.z = 1.0 / coef[0];
+  // Weighted residual in inverse depth from the moments (A coef = rhs), to depth by z^2.
+  const double res_iz = std::max(0.0, (swii - coef.dot(rhs)) / sw);
+  fit.rms = std::sqrt(res_iz) * fit.z * fit.z;
   fit.dzdu = -fit.z * fit.z * coef[1];  // d(1/w) = -dw / w^2
   fit.dzdv = -fit.z * fit.z * coef[2];
-  fit.rms = std::sqrt(se / sw);
   return true;
 }
 
-/// Quadratic when asked for and supported, else a plane, else the weighted mean depth.
+/// Quadratic when asked for and supported, else a plane; no fit (z = 0) when the support is
+/// too small or too thin for a plane.
 template <typename Accept>
 SurfaceFit fit_surface(const Crop& c, int x0, int y0, int r, std::size_t min_support, bool quadratic,
                        Accept accept) {
   SurfaceFit fit;
   if (quadratic && solve_fit<6>(c, x0, y0, r, accept, fit)) return fit;
-  if (solve_fit<3>(c, x0, y0, r, accept, fit)) return fit;
-  if (fit.n < min_support) return SurfaceFit{0, 0, fit.n, 0, 0};
-  double sw = 0, swz = 0;  // collinear support: weighted mean
-  for (int y = std::max(0, y0 - r); y <= std::min(c.h - 1, y0 + r); ++y)
-    for (int x = std::max(0, x0 - r); x <= std::min(c.w - 1, x0 + r); ++x) {
-      const std::size_t i = c.at(x, y);
-      if (!accept(i)) continue;
-      const double wgt = 1.0 / (1.0 + (x - x0) * (x - x0) + (y - y0) * (y - y0));
-      sw += wgt;
-      swz += wgt * c.z[i];
-    }
-  return SurfaceFit{swz / sw, 0, fit.n, 0, 0};
+  if (solve_fit<3>(c, x0, y0, r, accept, fit) && fit.n >= min_support) return fit;
+  return SurfaceFit{0, 0, fit.n, 0, 0};
 }
 
 double tolerance(const VjtrParams& p, double z, double rms) {
@@ -232,7 +217,7 @@ std::vector<std::uint8_t> main_surface(const Crop& c, const VjtrParams& p) {
 }
 
 /// Surface mode: classify and repair the crop's depth (Sec. 2.3: recovery and optimisation).
-void optimise_surface(Crop& c, const VjtrParams& p) {
+void optimise_surface(Crop& c, const std::vector<std::uint32_t>& selected, const VjtrParams& p) {
   // 1. The main surface is trusted, except near the contour (below).
   const std::vector<std::uint8_t> main = main_surface(c, p);
   for (std::size_t i = 0; i < c.state.size(); ++i)
@@ -255,54 +240,30 @@ void optimise_surface(Crop& c, const VjtrParams& p) {
     });
     if (fit.z > 0 && std::fabs(c.raw[i] - fit.z) > tolerance(p, fit.z, fit.rms)) c.state[i] = kUnknown;
   }
-  // 3. Everything else in the mask (holes, bled-in depth, mixed pixels) is filled from the
-  //    accepted surface, layer by layer outward from it (depth recovery; the paper's "5x5
-  //    average information", made a local surface fit). Raw depth that agrees with the fit
-  //    is kept. Pixels further than max_fill_radius from the surface are dropped.
-  std::vector<std::size_t> frontier, next;
-  std::vector<std::uint8_t> queued(c.state.size(), 0);
-  auto push_neighbours = [&](std::size_t i, std::vector<std::size_t>& out) {
-    const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
-    const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int xx = x + dx, yy = y + dy;
-        if (xx < 0 || yy < 0 || xx >= c.w || yy >= c.h) continue;
-        const std::size_t j = c.at(xx, yy);
-        if (c.state[j] != kUnknown || queued[j]) continue;
-        queued[j] = 1;
-        out.push_back(j);
-      }
-  };
-  for (std::size_t i = 0; i < c.state.size(); ++i)
-    if (c.state[i] == kGood) push_neighbours(i, frontier);
-  for (int layer = 1; layer <= p.max_fill_radius && !frontier.empty(); ++layer) {
-    next.clear();
-    for (std::size_t i : frontier) {
-      const int x = static_cast<int>(i % static_cast<std::size_t>(c.w));
-      const int y = static_cast<int>(i / static_cast<std::size_t>(c.w));
-      SurfaceFit fit;
-      for (int r = p.support_radius; r <= 2 * p.support_radius && fit.z <= 0; r += p.support_radius) {
-        fit = fit_surface(c, x, y, r, p.min_support, p.quadratic, [&](std::size_t j) {
-          return c.state[j] == kGood || c.state[j] == kFixed;
-        });
-      }
-      if (fit.z <= 0) continue;  // stays unknown; may be reached from another side later
-      if (c.raw[i] > 0 && std::fabs(c.raw[i] - fit.z) <= tolerance(p, fit.z, fit.rms)) {
-        c.z[i] = c.raw[i];
-      } else {
-        c.z[i] = static_cast<float>(fit.z);
-      }
-      c.state[i] = kFixed;
+  // 3. Every other selected pixel (holes, bled-in depth, mixed pixels) is filled from the
+  //    accepted surface around it, in windows growing up to max_fill_radius (depth recovery;
+  //    the paper's "5x5 average information", made a local surface fit). Raw depth that
+  //    agrees with the fit is kept; pixels with no surface within reach are dropped.
+  for (auto s : selected) {
+    if (c.state[s] != kUnknown) continue;
+    const int x = static_cast<int>(s % static_cast<std::uint32_t>(c.w));
+    const int y = static_cast<int>(s / static_cast<std::uint32_t>(c.w));
+    SurfaceFit fit;
+    for (int r = p.support_radius; fit.z <= 0; r *= 2) {
+      fit = fit_surface(c, x, y, std::min(r, p.max_fill_radius), p.min_support, p.quadratic,
+                        [&](std::size_t j) { return c.state[j] == kGood; });
+      if (r >= p.max_fill_radius) break;
     }
-    for (std::size_t i : frontier)
-      if (c.state[i] == kFixed) push_neighbours(i, next);
-    for (std::size_t i : frontier)
-      if (c.state[i] != kFixed) queued[i] = 0;  // retry once a neighbour is filled
-    frontier.swap(next);
+    if (fit.z <= 0) {
+      c.state[s] = kBad;
+      continue;
+    }
+    const bool agrees = c.raw[s] > 0 && std::fabs(c.raw[s] - fit.z) <= tolerance(p, fit.z, fit.rms);
+    c.z[s] = agrees ? c.raw[s] : static_cast<float>(fit.z);
+    c.state[s] = kFixed;
   }
-  for (auto& s : c.state)
-    if (s == kUnknown) s = kBad;
+  for (auto& st : c.state)
+    if (st == kUnknown) st = kBad;
 }
 
 /// Recover mode: fill holes with the mean of valid mask depths in the (2r+1)^2 window.
@@ -432,7 +393,7 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
   if (!frame.depth.same_size(frame.color) || !instance.mask.same_size(frame.depth))
     throw std::invalid_argument("vjtr: colour, depth and mask must have the same size");
   VjtrResult res;
-  const BBox box = mask_bbox(instance.mask);
+  const BBox box = instance.box.empty() ? mask_bbox(instance.mask) : instance.box;  // tight box
   if (box.empty()) return res;
   Crop c = make_crop(frame, instance, box, p);
   for (auto s : c.state) res.w += s != kOutside;
@@ -451,7 +412,7 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       for (auto s : selected) c.state[s] = c.raw[s] > 0 ? kGood : kBad;
       break;
     case DepthMode::Recover: recover_mean(c, selected, p.recovery_radius); break;
-    case DepthMode::Surface: optimise_surface(c, p); break;
+    case DepthMode::Surface: optimise_surface(c, selected, p); break;
   }
 
   // Depth fusion: W = M^{-1} I (Eq. 5-6) with the optimised depth, colour from RGB'.

@@ -223,6 +223,7 @@ TEST(Reconstruct, OverlapGoesToTheEarlierInstanceAndNormalizeIsOptional) {
   for (int v = 20; v < 100; ++v)
     for (int u = 100; u < 150; ++u) second.mask.at(u, v) = 1;
   second.class_id = 9;
+  second.box = mask_bbox(second.mask);
   ReconstructParams rp;
   const auto rec = reconstruct(s.frame, {s.inst, second}, rp);
   ASSERT_EQ(rec.objects.size(), 2u);

@@ -75,7 +75,7 @@ struct Instance {
   int class_id = 0;        ///< 1-based class id; 0 = unknown.
   std::string class_name;  ///< Empty when unknown.
   float score = 1.0f;      ///< Detection confidence in [0, 1].
-  BBox box;                ///< Tight box of the mask.
+  BBox box;                ///< Tight box of the mask (empty = not computed).
 };
 
 /// One RGB-D frame with whatever ground truth its source has.

@@ -97,8 +97,8 @@ struct VjtrResult {
 [[nodiscard]] std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
                                                        PointSelection selection, int stride);
 
-/// Runs VJTR on one instance. Precondition: frame colour, depth and mask have one size and
-/// the intrinsics are valid. Points carry (u, v), `instance_id` and the instance's class.
+/// Runs VJTR on one instance. Preconditions: frame colour, depth and mask have one size, the
+/// intrinsics are valid, and instance.box, unless empty, contains the whole mask. Points carry (u, v), `instance_id` and the instance's class.
 [[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
                               std::uint16_t instance_id, const VjtrParams& params);
 
