@@ -62,7 +62,7 @@ INSTANTIATE_TEST_SUITE_P(Ycbv, Accuracy,
                          ::testing::Values(Expect{"0000", 2.0, 1.1, 97.5, 0.8},
                                            Expect{"0001", 3.6, 2.8, 95.5, 0.3},
                                            Expect{"0002", 4.7, 3.0, 91.0, 0.8}),
-                         [](const auto& info) { return std::string("scene_") + info.param.scene; });
+                         [](const auto& param_info) { return std::string("scene_") + param_info.param.scene; });
 
 }  // namespace
 }  // namespace objrecon
