@@ -62,6 +62,7 @@ int run_command(const RunCliOptions& o) {
     ro.recon = o.recon;
     ro.segmenter_name = seg->name();
     ro.max_frames = o.max_frames;
+    ro.export_format = pipeline::parse_export_format(o.export_format);
     ro.validate();
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");

@@ -16,6 +16,7 @@ struct RunCliOptions {
   std::string tum_intrinsics;
   double depth_scale = 1000.0;
   std::size_t max_frames = 0;
+  std::string export_format = "none";
   ReconstructParams recon;
 };
 

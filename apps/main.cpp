@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   r->add_flag("--normalize", run.recon.normalize, "Write Eq. (12)-(14) normalised coordinates, not metres");
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
   r->add_option("--threads", run.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
+  r->add_option("--export", run.export_format, "Also write each object to OUT/objects/: none|ply|pcd")
+      ->capture_default_str();
   r->add_option("--max-frames", run.max_frames, "Stop after N frames (0 = all)")->capture_default_str();
   r->add_option("--depth-scale", run.depth_scale, "Plain folder: depth value / scale = metres")
       ->capture_default_str();

@@ -105,6 +105,7 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     o.recovered = vj[i].recovered;
     o.repaired = vj[i].repaired;
     o.unresolved = vj[i].unresolved;
+    o.edge_dropped = vj[i].edge_dropped;
     std::vector<Eigen::Vector3f> pts(vj[i].points.size());
     for (std::size_t j = 0; j < pts.size(); ++j) pts[j] = vj[i].points[j].p;
     const BccDropResult b = bcc_drop(pts, params.bcc);

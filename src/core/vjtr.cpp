@@ -437,8 +437,12 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
     }
     const bool edge_drop = c.dist[i] <= p.drop_within_px * kChamferUnit ||
                            (filled && c.dist[i] <= p.drop_filled_within_px * kChamferUnit);
-    if ((c.state[i] != kGood && c.state[i] != kFixed) || edge_drop || grazing) {
+    if (c.state[i] != kGood && c.state[i] != kFixed) {
       ++res.unresolved;
+      continue;
+    }
+    if (edge_drop || grazing) {
+      ++res.edge_dropped;
       continue;
     }
     const int u = c.u0 + static_cast<int>(s % static_cast<std::uint32_t>(c.w));

@@ -172,4 +172,33 @@ std::vector<ObjectPoint> read_ply(const fs::path& path) {
   return points;
 }
 
+void write_pcd(const fs::path& path, const std::vector<ObjectPoint>& points) {
+  const std::string n = std::to_string(points.size());
+  std::string out =
+      "# .PCD v0.7 - Point Cloud Data file format (objrecon)\nVERSION 0.7\n"
+      "FIELDS x y z rgb u v instance class_id\nSIZE 4 4 4 4 2 2 2 2\nTYPE F F F F U U U U\n"
+      "COUNT 1 1 1 1 1 1 1 1\nWIDTH " + n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n +
+      "\nDATA binary\n";
+  constexpr std::size_t kRecord = 24;
+  const std::size_t header = out.size();
+  out.resize(header + points.size() * kRecord);
+  char* rec = out.data() + header;
+  for (const ObjectPoint& pt : points) {
+    put_f32(rec + 0, pt.p.x());
+    put_f32(rec + 4, pt.p.y());
+    put_f32(rec + 8, pt.p.z());
+    const std::uint32_t rgb = (std::uint32_t{pt.color.r} << 16) | (std::uint32_t{pt.color.g} << 8) | pt.color.b;
+    rec[12] = static_cast<char>(rgb & 0xff);
+    rec[13] = static_cast<char>((rgb >> 8) & 0xff);
+    rec[14] = static_cast<char>((rgb >> 16) & 0xff);
+    rec[15] = 0;
+    put_u16(rec + 16, pt.u);
+    put_u16(rec + 18, pt.v);
+    put_u16(rec + 20, pt.instance);
+    put_u16(rec + 22, pt.class_id);
+    rec += kRecord;
+  }
+  write_bytes_atomic(path, out);
+}
+
 }  // namespace objrecon::io

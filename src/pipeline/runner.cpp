@@ -130,6 +130,13 @@ json times_json(const StageTimes& t) {
 
 }  // namespace
 
+ExportFormat parse_export_format(const std::string& s) {
+  if (s == "none" || s.empty()) return ExportFormat::None;
+  if (s == "ply") return ExportFormat::Ply;
+  if (s == "pcd") return ExportFormat::Pcd;
+  throw std::invalid_argument("unknown export format '" + s + "' (expected ply or pcd)");
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const std::size_t h = v.size() / 2;
@@ -160,6 +167,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"recovered", o.recovered},
                     {"repaired", o.repaired},
                     {"unresolved", o.unresolved},
+                    {"edge_dropped", o.edge_dropped},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
   }
@@ -216,6 +224,16 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
           const std::string& id = item->frame.id;
           io::write_ply(options.out_dir / (id + ".ply"), pts);
           io::write_label_png16(options.out_dir / (id + "-instances.png"), item->rec.instances);
+          if (options.export_format != ExportFormat::None) {
+            const auto dir = options.out_dir / "objects";
+            std::filesystem::create_directories(dir);
+            for (const auto& o : item->rec.objects) {
+              const std::string name = id + "-" + std::to_string(o.id) + "-" +
+                                       (o.class_name.empty() ? "object" : o.class_name);
+              if (options.export_format == ExportFormat::Ply) io::write_ply(dir / (name + ".ply"), o.points);
+              else io::write_pcd(dir / (name + ".pcd"), o.points);
+            }
+          }
           item->t.write = ms_since(t0);
           io::write_text_atomic(options.out_dir / (id + ".json"),
                                 frame_json(item->frame, item->rec, item->t, options));

@@ -131,6 +131,29 @@ TEST(Runner, MaxFramesAndNoOutputDir) {
   EXPECT_THROW((void)pipeline::run(src, seg, o), std::invalid_argument);
 }
 
+TEST(Runner, ExportsEachObjectAsPcd) {
+  FakeSource src(2, 99);
+  segment::GroundTruthSegmenter seg({{"", "left", "right"}});
+  pipeline::RunOptions o;
+  o.out_dir = fresh_dir("export");
+  o.export_format = pipeline::parse_export_format("pcd");
+  (void)pipeline::run(src, seg, o);
+  const auto ply = io::read_ply(o.out_dir / "f1.ply");
+  std::size_t left = 0;
+  for (const auto& p : ply) left += p.instance == 1;
+  const fs::path pcd = o.out_dir / "objects" / "f1-1-left.pcd";
+  ASSERT_TRUE(fs::exists(pcd));
+  std::ifstream in(pcd, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string tail = "DATA binary\n";
+  const auto at = text.find(tail);
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NE(text.find("POINTS " + std::to_string(left) + "\n"), std::string::npos);
+  EXPECT_EQ(text.size() - at - tail.size(), left * 24);
+  EXPECT_TRUE(fs::exists(o.out_dir / "objects" / "f1-2-right.pcd"));
+  EXPECT_THROW((void)pipeline::parse_export_format("las"), std::invalid_argument);
+}
+
 TEST(Runner, MedianOfEvenAndOdd) {
   EXPECT_DOUBLE_EQ(pipeline::median({3, 1, 2}), 2);
   EXPECT_DOUBLE_EQ(pipeline::median({4, 1, 2, 3}), 2.5);

@@ -32,7 +32,7 @@ struct ObjectReconstruction {
   float score = 0;
   BBox box;
   std::size_t w = 0, k = 0;                 ///< Mask pixels; selected pixels.
-  std::size_t recovered = 0, repaired = 0, unresolved = 0;
+  std::size_t recovered = 0, repaired = 0, unresolved = 0, edge_dropped = 0;  ///< VJTR counts
   std::vector<ObjectPoint> points;          ///< Final points (P_in, or P-bar if normalised).
   std::vector<ObjectPoint> dropped;         ///< BCC-Drop's P_out, metric.
   double dc = 0, radius = 0;                ///< BCC-Drop's d_c and kept radius, metres.

@@ -87,6 +87,7 @@ struct VjtrResult {
   std::size_t recovered = 0;            ///< Invalid raw depth filled.
   std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
   std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
+  std::size_t edge_dropped = 0;         ///< Dropped on the contour ring or a grazing surface.
 };
 
 /// Lattice offset a for stride selection: pixels with (u + a v) mod stride == 0 form a lattice

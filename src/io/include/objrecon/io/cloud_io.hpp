@@ -32,6 +32,10 @@ inline constexpr std::size_t kPlyRecordBytes = 23;
 /// Writes `points` in the layout above, atomically. Throws IoError naming `path`.
 void write_ply(const std::filesystem::path& path, const std::vector<ObjectPoint>& points);
 
+/// Writes `points` as a binary PCD v0.7 file (PCL's format), atomically: fields x y z (F4),
+/// rgb (packed F4, as PCL writes it), u v instance class_id (U2). Throws IoError naming `path`.
+void write_pcd(const std::filesystem::path& path, const std::vector<ObjectPoint>& points);
+
 /// Reads a file in exactly the layout above (comment / obj_info header lines are allowed, and the
 /// type names float32 / uint8 / uint16 are accepted as synonyms). Any other layout, a truncated
 /// file or trailing bytes throw IoError naming the file and the problem.

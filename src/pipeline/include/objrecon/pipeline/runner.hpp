@@ -34,12 +34,18 @@ struct RunSummary {
   std::size_t points = 0, dropped = 0;
 };
 
+/// Per-object export besides the standard outputs.
+enum class ExportFormat { None, Ply, Pcd };
+[[nodiscard]] ExportFormat parse_export_format(const std::string& s);  ///< "none|ply|pcd"; throws
+
 struct RunOptions {
   std::filesystem::path out_dir;  ///< Created if missing. Empty = write nothing.
   ReconstructParams recon;
   std::string segmenter_name;     ///< Recorded in the per-frame JSON.
   std::size_t max_frames = 0;     ///< 0 = all.
   std::size_t queue_depth = 3;    ///< Frames buffered between the threads.
+  /// Also write every object of every frame to out_dir/objects/FID-<id>-<class>.<ext>.
+  ExportFormat export_format = ExportFormat::None;
   void validate() const;
 };
 
