@@ -19,6 +19,7 @@ target_compile_options(objrecon_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
 
 add_subdirectory(src/core)
 add_subdirectory(src/io)
+add_subdirectory(src/synth)
 add_subdirectory(src/segment)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/eval)

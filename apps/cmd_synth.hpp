@@ -1,0 +1,25 @@
+// `objrecon synth`: a synthetic tabletop recording in the YCB-Video layout, with exact ground
+// truth and a sensor-noise model.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace objrecon::app {
+
+struct SynthCliOptions {
+  std::string out;                ///< Output folder (required).
+  int objects = 6;                ///< Labelled objects, 1..50.
+  int frames = 10;                ///< Frames, >= 1.
+  std::uint64_t seed = 1;
+  std::string sensor = "kinect2";  ///< kinect2|xtion|ideal.
+  std::string motion = "static";   ///< static|orbit.
+  std::string models;             ///< YCB models folder; empty = built-in shapes.
+  int threads = 1;                ///< Frames rendered at once.
+};
+
+/// Generates the recording, shows progress on stderr and a summary line; returns 0, or 1 after
+/// printing one "error: <message>" line.
+int run_synth_command(const SynthCliOptions& options);
+
+}  // namespace objrecon::app

@@ -1,0 +1,19 @@
+# objrecon::synth: synthetic RGB-D recordings with exact ground truth and sensor-noise models.
+# Sits above core and io.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(objrecon_synth
+  rng.cpp
+  shapes.cpp
+  placement.cpp
+  scene.cpp
+  scene_layout.cpp
+  structured_light.cpp
+  tof.cpp
+  frame.cpp
+  ycbv_writer.cpp
+  generate.cpp
+)
+add_library(objrecon::synth ALIAS objrecon_synth)
+target_include_directories(objrecon_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(objrecon_synth PUBLIC objrecon::core objrecon::io Threads::Threads
+                      PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)

@@ -1,0 +1,163 @@
+#include "objrecon/synth/generate.hpp"
+
+#include <atomic>
+#include <cctype>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+#include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/synth/ycbv_writer.hpp"
+
+namespace objrecon::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// NNNNNN-{color,depth,depth-gt,label}.png or NNNNNN-meta.mat.
+bool is_frame_file(const std::string& name) {
+  if (name.size() < 7 || name[6] != '-') return false;
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
+  }
+  const std::string rest = name.substr(7);
+  return rest == "color.png" || rest == "depth.png" || rest == "depth-gt.png" || rest == "label.png" ||
+         rest == "meta.mat";
+}
+
+/// Makes `dir` ready: created, or emptied of an earlier synth output.
+void prepare(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw io::IoError(dir.string() + ": cannot create folder (" + ec.message() + ")");
+    return;
+  }
+  if (!fs::is_directory(dir, ec)) throw io::IoError(dir.string() + ": exists and is not a folder");
+  if (fs::is_empty(dir, ec)) return;
+  if (!fs::is_regular_file(dir / "synth.json", ec)) {
+    throw io::IoError(dir.string() + ": folder is not empty and holds no synth.json (not an earlier synth "
+                      "output); choose an empty or new folder");
+  }
+  std::vector<fs::path> stale;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (is_frame_file(it->path().filename().string())) stale.push_back(it->path());
+  }
+  if (ec) throw io::IoError(dir.string() + ": cannot list folder (" + ec.message() + ")");
+  for (const auto& p : stale) {
+    if (!fs::remove(p, ec) && ec) throw io::IoError(p.string() + ": cannot remove (" + ec.message() + ")");
+  }
+  fs::remove_all(dir / "models", ec);
+  if (ec) throw io::IoError((dir / "models").string() + ": cannot remove (" + ec.message() + ")");
+}
+
+void write_models(const fs::path& dir, const Scene& scene) {
+  for (const auto& o : scene.objects) {
+    if (o.class_id == 0) continue;
+    const fs::path folder = dir / "models" / o.class_name;
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) throw io::IoError(folder.string() + ": cannot create folder (" + ec.message() + ")");
+    if (o.source_model.empty()) {
+      write_obj(folder / "textured_simple.obj", o.mesh, "objrecon synth " + o.kind + ", metres, z up");
+    } else {
+      io::write_bytes_atomic(folder / "textured_simple.obj", io::read_file_bytes(o.source_model));
+    }
+  }
+}
+
+}  // namespace
+
+void SynthParams::validate() const {
+  if (out_dir.empty()) throw std::invalid_argument("SynthParams: out_dir is empty");
+  if (threads < 1) throw std::invalid_argument("SynthParams: threads must be >= 1");
+  scene.validate();
+  sensor.validate();
+}
+
+std::string frame_id(std::size_t index) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%06zu", index);
+  return buf;
+}
+
+std::string synth_json(const SynthParams& params, const Scene& scene) {
+  using nlohmann::json;
+  const auto& sl = params.sensor.xtion;
+  const auto& tf = params.sensor.kinect2;
+  json j;
+  j["generator"] = "objrecon synth";
+  j["seed"] = params.scene.seed;
+  j["objects"] = params.scene.objects;
+  j["frames"] = params.scene.frames;
+  j["motion"] = to_string(params.scene.motion);
+  j["models_dir"] = params.scene.models_dir.string();
+  j["sensor"] = to_string(params.sensor.kind);
+  j["factor_depth"] = kFactorDepth;
+  j["class_names"] = scene.class_names();
+  j["intrinsics"] = {{"fx", scene.K.fx}, {"fy", scene.K.fy}, {"cx", scene.K.cx}, {"cy", scene.K.cy},
+                     {"width", scene.width}, {"height", scene.height}};
+  if (params.sensor.kind == SensorKind::Xtion) {
+    j["xtion"] = {{"ir_focal_px", sl.ir_focal_px}, {"baseline_m", sl.baseline_m},
+                  {"disparity_sigma_px", sl.disparity_sigma_px}, {"disparity_step_px", sl.disparity_step_px},
+                  {"lateral_sigma_px", sl.lateral_sigma_px}, {"max_incidence_deg", sl.max_incidence_deg},
+                  {"min_ir_albedo", sl.min_ir_albedo}, {"dropout", sl.dropout},
+                  {"range_m", {sl.min_depth_m, sl.max_depth_m}}, {"sigma_1m_m", sl.expected_sigma_m(1.0)},
+                  {"sigma_2m_m", sl.expected_sigma_m(2.0)}};
+  }
+  if (params.sensor.kind == SensorKind::Kinect2) {
+    j["kinect2"] = {{"size", {tf.width, tf.height}}, {"fx", tf.K.fx}, {"fy", tf.K.fy}, {"cx", tf.K.cx},
+                    {"cy", tf.K.cy}, {"position_m", {tf.position_m.x(), tf.position_m.y(), tf.position_m.z()}},
+                    {"axial_mm", {tf.a0_mm, tf.a1_mm, tf.a2_mm, tf.a3_mm}}, {"border_gain", tf.border_gain},
+                    {"flying_share", tf.flying_share}, {"multipath_gain_m", tf.multipath_gain_m},
+                    {"grazing_deg", {tf.grazing_start_deg, tf.grazing_end_deg}}, {"min_amplitude", tf.min_amplitude},
+                    {"dropout", tf.dropout}, {"quantum_m", tf.quantum_m}, {"range_m", {tf.min_depth_m, tf.max_depth_m}},
+                    {"sigma_1m_m", tf.axial_sigma_m(1.0, 0, 0)}, {"sigma_2m_m", tf.axial_sigma_m(2.0, 0, 0)}};
+  }
+  return j.dump(2) + "\n";
+}
+
+SynthSummary generate(const SynthParams& params, const SynthProgress& progress) {
+  params.validate();
+  const Scene scene = build_scene(params.scene);
+  prepare(params.out_dir);
+  // First, so that an interrupted run leaves a folder that the next run may reuse.
+  io::write_text_atomic(params.out_dir / "synth.json", synth_json(params, scene));
+  write_models(params.out_dir, scene);
+
+  const std::size_t total = scene.T_cam_world.size();
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex mutex;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (std::size_t i = next++; i < total; i = next++) {
+      try {
+        const SynthFrame f = render_frame(scene, i, params.sensor, params.scene.seed);
+        write_frame(params.out_dir, frame_id(i), f);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = total;
+        return;
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      ++done;
+      if (progress && !error) progress(done, total);
+    }
+  };
+  const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(params.threads), total));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return {total, scene.class_names(), params.out_dir};
+}
+
+}  // namespace objrecon::synth

@@ -1,0 +1,45 @@
+// `objrecon synth`: builds a scene, renders every frame with a sensor model and writes the
+// recording in the YCB-Video layout (ycbv_writer.hpp) plus synth.json (the parameters).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "objrecon/synth/frame.hpp"
+#include "objrecon/synth/scene.hpp"
+
+namespace objrecon::synth {
+
+struct SynthParams {
+  std::filesystem::path out_dir;  ///< Created if missing; see generate() for a non-empty one.
+  SceneParams scene;
+  SensorParams sensor;
+  int threads = 1;                ///< Frames rendered at once, >= 1. Output does not depend on it.
+  void validate() const;          ///< Throws std::invalid_argument.
+};
+
+struct SynthSummary {
+  std::size_t frames = 0;
+  std::vector<std::string> class_names;  ///< By class id; entry 0 is "".
+  std::filesystem::path out_dir;
+};
+
+/// Called after each frame is written, with (frames written, total); serialised.
+using SynthProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+/// Writes the recording. `out_dir` must be missing, empty, or an earlier synth output (it
+/// holds synth.json), whose frame files and models/ are then replaced. Same parameters ->
+/// same bytes. Throws std::invalid_argument for bad parameters and io::IoError (naming the
+/// path) for a folder that cannot be used or a file that cannot be written.
+SynthSummary generate(const SynthParams& params, const SynthProgress& progress = {});
+
+/// synth.json: the parameters and class names, as written by generate().
+[[nodiscard]] std::string synth_json(const SynthParams& params, const Scene& scene);
+
+/// Frame stem of frame `index`: six digits, "000000".
+[[nodiscard]] std::string frame_id(std::size_t index);
+
+}  // namespace objrecon::synth

@@ -1,0 +1,85 @@
+// A synthetic tabletop scene: posed meshes with materials, a camera path and a light. Built
+// from a seed (scene_layout.cpp) out of the shapes of shapes.hpp or out of YCB models.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "objrecon/core/mesh.hpp"
+#include "objrecon/core/types.hpp"
+
+namespace objrecon::synth {
+
+/// Procedural texture, evaluated at the surface point in the object frame (metres).
+enum class Pattern : std::uint8_t {
+  Plain,    ///< base colour.
+  Bands,    ///< accent where floor(z / period) is odd: hoops, stripes.
+  Checker,  ///< accent where floor(x / p) + floor(y / p) + floor(z / p) is odd.
+  Label,    ///< accent where label_z0 <= z < label_z1: a printed label band.
+};
+
+struct Material {
+  Rgb8 base{128, 128, 128};
+  Rgb8 accent{200, 200, 200};
+  Pattern pattern = Pattern::Plain;
+  double period_m = 0.02;                ///< Bands / Checker period, metres.
+  double label_z0 = 0, label_z1 = 0;     ///< Label band, metres (object z).
+  double ir_albedo = 0.5;                ///< Near-infrared reflectance in [0, 1].
+};
+
+struct SceneObject {
+  TriangleMesh mesh;                                              ///< Object frame, metres.
+  Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();  ///< Object -> world.
+  Material material;
+  int class_id = 0;        ///< 1-based class id of a labelled object; 0 = table, wall, clutter.
+  std::string class_name;  ///< Folder name under models/ (labelled objects only).
+  std::string kind;        ///< "box", "bottle", ..., "table", "wall", "clutter", "model".
+  std::filesystem::path source_model;  ///< The OBJ it was read from (YCB models), else empty.
+};
+
+/// World frame: z up, table top on z = 0, the camera looks roughly along +y.
+struct Scene {
+  /// Labelled objects first, by class id (class_id == index + 1), then the unlabelled ones.
+  std::vector<SceneObject> objects;
+  std::vector<Eigen::Isometry3d> T_cam_world;  ///< Per frame: world -> colour camera.
+  Intrinsics K;                                ///< Colour camera (the registered depth too).
+  int width = 640, height = 480;
+  Eigen::Vector3d light_world{-0.35, -0.55, 1.0};  ///< Direction towards the light (normalised on use).
+  double ambient = 0.3;                            ///< Ambient share of the shading, [0, 1].
+  /// Class names by id; entry 0 is "".
+  [[nodiscard]] std::vector<std::string> class_names() const;
+  [[nodiscard]] std::size_t labelled() const;  ///< Number of objects with class_id > 0.
+};
+
+enum class Motion { Static, Orbit };
+[[nodiscard]] Motion parse_motion(const std::string& s);  ///< "static|orbit"; throws.
+[[nodiscard]] std::string to_string(Motion m);
+
+/// YCB-Video camera intrinsics (640 x 480).
+[[nodiscard]] Intrinsics ycbv_intrinsics();
+
+struct SceneParams {
+  int objects = 6;                ///< Labelled objects, 1..50.
+  int frames = 10;                ///< Camera poses, >= 1.
+  std::uint64_t seed = 1;
+  Motion motion = Motion::Static;  ///< Static: one pose. Orbit: an arc around the objects.
+  double orbit_arc_deg = 40;      ///< Orbit: azimuth swept over the frames, degrees.
+  /// Folder of YCB models (<class>/textured_simple.obj, z up); empty = built-in shapes.
+  std::filesystem::path models_dir;
+  Intrinsics K = ycbv_intrinsics();
+  int width = 640, height = 480;
+  /// Throws std::invalid_argument naming the bad value.
+  void validate() const;
+};
+
+/// Lays out a scene: objects touching each other on a table (the second one stacked on the
+/// first, as in the paper's Figure 7), clutter behind them that never occludes them, a wall,
+/// and the camera path. Built-in objects: box, box (stacked), bottle, barrel, can, bowl, dark
+/// can, white can, then the five kinds in turn; class name NN_kind. YCB mode takes `objects`
+/// models chosen by the seed (their own class names). Throws std::invalid_argument for bad
+/// params and io::IoError for an unreadable models folder.
+[[nodiscard]] Scene build_scene(const SceneParams& params);
+
+}  // namespace objrecon::synth

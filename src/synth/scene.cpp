@@ -1,0 +1,53 @@
+#include <cmath>
+#include <stdexcept>
+
+#include "objrecon/synth/scene.hpp"
+
+namespace objrecon::synth {
+
+std::vector<std::string> Scene::class_names() const {
+  std::vector<std::string> names{""};
+  for (const auto& o : objects) {
+    if (o.class_id > 0) names.push_back(o.class_name);
+  }
+  return names;
+}
+
+std::size_t Scene::labelled() const {
+  std::size_t n = 0;
+  for (const auto& o : objects) n += o.class_id > 0 ? 1 : 0;
+  return n;
+}
+
+Motion parse_motion(const std::string& s) {
+  if (s == "static") return Motion::Static;
+  if (s == "orbit") return Motion::Orbit;
+  throw std::invalid_argument("unknown motion '" + s + "' (expected static or orbit)");
+}
+
+std::string to_string(Motion m) { return m == Motion::Static ? "static" : "orbit"; }
+
+Intrinsics ycbv_intrinsics() {
+  Intrinsics K;
+  K.fx = 1066.778;
+  K.fy = 1067.487;
+  K.cx = 312.9869;
+  K.cy = 241.3109;
+  return K;
+}
+
+void SceneParams::validate() const {
+  if (objects < 1 || objects > 50) {
+    throw std::invalid_argument("SceneParams: objects must be in 1..50, got " + std::to_string(objects));
+  }
+  if (frames < 1) throw std::invalid_argument("SceneParams: frames must be >= 1, got " + std::to_string(frames));
+  if (!(orbit_arc_deg >= 0 && orbit_arc_deg <= 180)) {
+    throw std::invalid_argument("SceneParams: orbit_arc_deg must be in [0, 180]");
+  }
+  if (width <= 0 || height <= 0 || width > 4096 || height > 4096) {
+    throw std::invalid_argument("SceneParams: image size must be in 1..4096");
+  }
+  K.validate();
+}
+
+}  // namespace objrecon::synth
