@@ -22,6 +22,7 @@ add_subdirectory(src/io)
 add_subdirectory(src/synth)
 add_subdirectory(src/segment)
 add_subdirectory(src/pipeline)
+add_subdirectory(src/viz)
 add_subdirectory(src/eval)
 add_subdirectory(apps)
 

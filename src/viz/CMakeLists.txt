@@ -1,0 +1,29 @@
+# objrecon::viz: OpenGL drawing of reconstructions (headless OSMesa renders, GLFW viewer).
+# Sits above core and io; core never links it.
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OBJRECON_OSMESA QUIET IMPORTED_TARGET osmesa)
+  pkg_check_modules(OBJRECON_GLFW QUIET IMPORTED_TARGET glfw3)
+endif()
+find_path(OBJRECON_GLCOREARB_DIR NAMES GL/glcorearb.h REQUIRED)
+
+add_library(objrecon_viz
+  camera.cpp
+  font.cpp
+  gl_api.cpp
+  offscreen.cpp
+  renderer.cpp
+  scene.cpp
+)
+add_library(objrecon::viz ALIAS objrecon_viz)
+target_include_directories(objrecon_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_viz SYSTEM PUBLIC ${OBJRECON_GLCOREARB_DIR})
+target_link_libraries(objrecon_viz PUBLIC objrecon::core objrecon::io Threads::Threads
+                      PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)
+if(OBJRECON_OSMESA_FOUND)
+  target_link_libraries(objrecon_viz PRIVATE PkgConfig::OBJRECON_OSMESA)
+  target_compile_definitions(objrecon_viz PRIVATE OBJRECON_VIZ_HAVE_OSMESA)
+else()
+  message(WARNING "objrecon::viz: OSMesa not found (libosmesa6-dev): `objrecon render` will report an error")
+endif()
