@@ -42,3 +42,12 @@ add_library(objrecon::io ALIAS objrecon_io)
 target_include_directories(objrecon_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(objrecon_io PUBLIC objrecon::core
                       PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)
+
+# Live sources (owned by the viz work): a fake device that replays a recording at 30 Hz, and a
+# Kinect v1 source through libfreenect when that is installed. objrecon::io_live carries their
+# headers (src/io/*.hpp) for the apps and tests that use them.
+target_sources(objrecon_io PRIVATE fake_live_source.cpp)
+add_library(objrecon_io_live INTERFACE)
+add_library(objrecon::io_live ALIAS objrecon_io_live)
+target_include_directories(objrecon_io_live INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(objrecon_io_live INTERFACE objrecon_io)

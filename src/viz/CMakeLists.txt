@@ -27,3 +27,12 @@ if(OBJRECON_OSMESA_FOUND)
 else()
   message(WARNING "objrecon::viz: OSMesa not found (libosmesa6-dev): `objrecon render` will report an error")
 endif()
+
+# The window needs GLFW (libglfw3-dev); without it `objrecon view` reports an error.
+if(OBJRECON_GLFW_FOUND)
+  target_sources(objrecon_viz PRIVATE viewer.cpp)
+  target_link_libraries(objrecon_viz PRIVATE PkgConfig::OBJRECON_GLFW)
+  target_compile_definitions(objrecon_viz PUBLIC OBJRECON_VIZ_HAVE_GLFW)
+else()
+  message(WARNING "objrecon::viz: GLFW not found (libglfw3-dev): no `objrecon view`")
+endif()

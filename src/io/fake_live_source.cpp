@@ -1,0 +1,117 @@
+#include "fake_live_source.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace objrecon::io {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+}  // namespace
+
+void FakeLiveParams::validate() const {
+  if (!(rate_hz > 0) || !std::isfinite(rate_hz)) throw std::invalid_argument("fake live: rate_hz must be finite and > 0");
+  if (!(timeout_s > 0) || !std::isfinite(timeout_s))
+    throw std::invalid_argument("fake live: timeout_s must be finite and > 0");
+}
+
+FakeLiveSource::FakeLiveSource(std::unique_ptr<FrameSource> recording, FakeLiveParams params)
+    : rec_(std::move(recording)), p_(params) {
+  p_.validate();
+  if (!rec_) throw std::invalid_argument("fake live: no recording");
+  desc_ = "fake live camera at " + std::to_string(static_cast<int>(std::lround(p_.rate_hz))) + " Hz replaying " +
+          rec_->description();
+  names_ = rec_->class_names();
+  device_ = std::thread([this] { device_loop(); });
+}
+
+FakeLiveSource::~FakeLiveSource() {
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  device_.join();
+}
+
+void FakeLiveSource::device_loop() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / p_.rate_hz));
+  auto due = Clock::now();
+  std::string reason;
+  for (std::size_t seq = 0;; ++seq) {
+    {
+      std::unique_lock<std::mutex> lk(m_);
+      if (cv_.wait_until(lk, due, [this] { return stop_; })) return;
+    }
+    due += period;
+    if (p_.disconnect_after != 0 && seq >= p_.disconnect_after) {
+      reason = "after " + std::to_string(seq) + " frames";
+      break;
+    }
+    std::optional<Frame> f;
+    try {
+      f = rec_->next();
+      if (!f && p_.loop) {
+        rec_->seek(0);
+        f = rec_->next();
+      }
+    } catch (const std::exception& e) {
+      reason = std::string("reading the recording failed: ") + e.what();
+      break;
+    }
+    if (!f) {
+      reason = "at the end of the recording";
+      break;
+    }
+    char id[32];
+    std::snprintf(id, sizeof id, "%06zu", seq);
+    f->index = seq;
+    f->id = id;
+    std::lock_guard<std::mutex> lk(m_);
+    ++produced_;
+    if (p_.drop_every != 0 && (seq + 1) % p_.drop_every == 0) {
+      ++dropped_;
+      continue;
+    }
+    if (slot_) ++dropped_;
+    slot_ = std::move(f);
+    cv_.notify_all();
+  }
+  std::lock_guard<std::mutex> lk(m_);
+  gone_ = true;
+  gone_reason_ = reason;
+  cv_.notify_all();
+}
+
+std::optional<Frame> FakeLiveSource::next() {
+  std::unique_lock<std::mutex> lk(m_);
+  const auto timeout = std::chrono::duration<double>(p_.timeout_s);
+  if (!cv_.wait_for(lk, timeout, [this] { return slot_.has_value() || gone_; }))
+    throw IoError(desc_ + ": no frame for " + std::to_string(p_.timeout_s) + " s (device stalled?)");
+  if (slot_) {
+    std::optional<Frame> f = std::move(slot_);
+    slot_.reset();
+    return f;
+  }
+  throw IoError("device disconnected " + gone_reason_ + " (" + desc_ + ")");
+}
+
+void FakeLiveSource::seek(std::size_t) { throw std::logic_error("fake live camera: cannot seek a live stream"); }
+
+std::string FakeLiveSource::description() const { return desc_; }
+
+std::vector<std::string> FakeLiveSource::class_names() const { return names_; }
+
+std::size_t FakeLiveSource::produced() const {
+  std::lock_guard<std::mutex> lk(m_);
+  return produced_;
+}
+
+std::size_t FakeLiveSource::dropped() const {
+  std::lock_guard<std::mutex> lk(m_);
+  return dropped_;
+}
+
+}  // namespace objrecon::io

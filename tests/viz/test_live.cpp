@@ -1,0 +1,157 @@
+// The fake live camera: frames arrive in device order at the device's pace, drops are counted,
+// a disconnect or a stall ends next() with a clear IoError instead of a hang, and the viewer's
+// mailbox never blocks its producer.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "fake_live_source.hpp"
+#include "objrecon/viz/mailbox.hpp"
+
+namespace objrecon::io {
+namespace {
+
+/// A recording of n tiny frames whose colour encodes the frame number.
+class VectorSource final : public FrameSource {
+ public:
+  explicit VectorSource(std::size_t n) : n_(n) {}
+  [[nodiscard]] std::optional<std::size_t> size() const override { return n_; }
+  [[nodiscard]] std::optional<Frame> next() override {
+    if (pos_ >= n_) return std::nullopt;
+    Frame f;
+    f.index = pos_;
+    f.id = "rec" + std::to_string(pos_);
+    f.color = ColorImage(4, 3, Rgb8{static_cast<std::uint8_t>(pos_), 0, 0});
+    f.depth = DepthImage(4, 3, 1.0f);
+    f.intrinsics = Intrinsics{4, 4, 2, 1.5, 0};
+    ++pos_;
+    return f;
+  }
+  void seek(std::size_t i) override {
+    if (i > n_) throw std::out_of_range("seek");
+    pos_ = i;
+  }
+  [[nodiscard]] std::string description() const override { return "vector"; }
+
+ private:
+  std::size_t n_, pos_ = 0;
+};
+
+struct Consumed {
+  std::vector<std::size_t> indices;
+  std::vector<int> colours;
+  std::string error;
+};
+
+Consumed consume_all(FakeLiveSource& src, std::chrono::milliseconds work = std::chrono::milliseconds(0)) {
+  Consumed c;
+  try {
+    for (;;) {
+      auto f = src.next();
+      if (!f) break;
+      c.indices.push_back(f->index);
+      c.colours.push_back(f->color.at(0, 0).r);
+      std::this_thread::sleep_for(work);
+    }
+  } catch (const IoError& e) {
+    c.error = e.what();
+  }
+  return c;
+}
+
+TEST(FakeLive, FastConsumerSeesEveryFrameInOrderAndTheReplayLoops) {
+  FakeLiveParams p;
+  p.disconnect_after = 25;  // < 1 s at 30 Hz
+  FakeLiveSource src(std::make_unique<VectorSource>(10), p);
+  EXPECT_FALSE(src.size().has_value());
+  EXPECT_THROW(src.seek(0), std::logic_error);
+  const Consumed c = consume_all(src);
+  ASSERT_EQ(c.indices.size(), 25u) << c.error;
+  for (std::size_t i = 0; i < c.indices.size(); ++i) {
+    EXPECT_EQ(c.indices[i], i);
+    EXPECT_EQ(c.colours[i], static_cast<int>(i % 10));  // looped over the 10-frame recording
+  }
+  EXPECT_EQ(src.produced(), 25u);
+  EXPECT_EQ(src.dropped(), 0u);
+  EXPECT_NE(c.error.find("device disconnected"), std::string::npos) << c.error;
+}
+
+TEST(FakeLive, DeviceDropsAreCountedAndSkipped) {
+  FakeLiveParams p;
+  p.disconnect_after = 30;
+  p.drop_every = 5;  // loses sequence numbers 4, 9, 14, ...
+  FakeLiveSource src(std::make_unique<VectorSource>(100), p);
+  const Consumed c = consume_all(src);
+  EXPECT_EQ(src.dropped(), 6u);
+  ASSERT_EQ(c.indices.size(), 24u);
+  for (auto i : c.indices) EXPECT_NE((i + 1) % 5, 0u) << i;
+}
+
+TEST(FakeLive, SlowConsumerLosesFramesButNeverStallsTheDevice) {
+  FakeLiveParams p;
+  p.disconnect_after = 30;  // 1 s of frames
+  FakeLiveSource src(std::make_unique<VectorSource>(100), p);
+  const Consumed c = consume_all(src, std::chrono::milliseconds(100));  // ~10 Hz consumer
+  EXPECT_EQ(src.produced(), 30u);
+  EXPECT_EQ(c.indices.size() + src.dropped(), 30u);
+  EXPECT_GT(src.dropped(), 10u);  // a 10 Hz reader of a 30 Hz device loses most frames
+  for (std::size_t i = 1; i < c.indices.size(); ++i) EXPECT_GT(c.indices[i], c.indices[i - 1]);
+  EXPECT_NE(c.error.find("device disconnected"), std::string::npos);
+}
+
+TEST(FakeLive, EndOfRecordingWithoutLoopIsADisconnect) {
+  FakeLiveParams p;
+  p.loop = false;
+  FakeLiveSource src(std::make_unique<VectorSource>(3), p);
+  const Consumed c = consume_all(src);
+  EXPECT_EQ(c.indices.size(), 3u);
+  EXPECT_NE(c.error.find("device disconnected at the end of the recording"), std::string::npos) << c.error;
+}
+
+TEST(FakeLive, StalledDeviceTimesOutWithAClearError) {
+  FakeLiveParams p;
+  p.rate_hz = 0.2;     // first frame at once, the next only after 5 s
+  p.timeout_s = 0.3;
+  FakeLiveSource src(std::make_unique<VectorSource>(3), p);
+  ASSERT_TRUE(src.next().has_value());
+  try {
+    (void)src.next();
+    FAIL() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("no frame for"), std::string::npos) << e.what();
+  }
+  // The destructor stops the device thread at once (it does not wait out the 5 s period).
+}
+
+TEST(FakeLive, RejectsBadParameters) {
+  FakeLiveParams p;
+  p.rate_hz = 0;
+  EXPECT_THROW(FakeLiveSource(std::make_unique<VectorSource>(1), p), std::invalid_argument);
+  EXPECT_THROW(FakeLiveSource(nullptr, FakeLiveParams{}), std::invalid_argument);
+}
+
+TEST(Mailbox, KeepsTheNewestAndCountsTheReplacedOnes) {
+  viz::LatestMailbox<int> box;
+  EXPECT_FALSE(box.take().has_value());
+  box.put(1);
+  box.put(2);
+  box.put(3);
+  EXPECT_EQ(box.take().value(), 3);
+  EXPECT_FALSE(box.take().has_value());
+  box.put(4);
+  EXPECT_EQ(box.take().value(), 4);
+  EXPECT_EQ(box.dropped(), 2u);
+  EXPECT_EQ(box.put_count(), 4u);
+  EXPECT_EQ(box.taken(), 2u);
+}
+
+TEST(Mailbox, ProducerNeverWaitsForAConsumerThatIsGone) {
+  viz::LatestMailbox<std::vector<int>> box;
+  for (int i = 0; i < 10000; ++i) box.put(std::vector<int>(16, i));  // nobody takes
+  EXPECT_EQ(box.dropped(), 9999u);
+  EXPECT_EQ(box.take().value().front(), 9999);
+}
+
+}  // namespace
+}  // namespace objrecon::io
