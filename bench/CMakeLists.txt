@@ -9,3 +9,4 @@ function(objrecon_add_bench name)
 endfunction()
 
 objrecon_add_bench(bench_bcc_drop SOURCES bench_bcc_drop.cpp LIBS objrecon::core)
+objrecon_add_bench(bench_vjtr SOURCES bench_vjtr.cpp LIBS objrecon::core objrecon::io objrecon::segment)
