@@ -10,23 +10,26 @@ namespace objrecon::segment::detail {
 void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels) {
   const auto nl = static_cast<std::size_t>(labels.count);
   std::vector<std::vector<float>> heights(nl);
-  std::vector<std::size_t> inside(nl, 0), count(nl, 0);
+  std::vector<std::size_t> inside(nl, 0), sampled(nl, 0), count(nl, 0);
   for (std::size_t i = 0; i < c.size(); ++i) {
     const int l = labels.id[i];
     if (l < 0) continue;
     const auto li = static_cast<std::size_t>(l);
     ++count[li];
     if (!table.found()) continue;
-    const Eigen::Vector3d x = c.points[i].cast<double>();
     heights[li].push_back(table.height[i]);
-    inside[li] += table.fit->hull_depth(table.fit->to_plane(x)) > -p.hull_margin;
+    // The hull test on every third cell in both directions (sampled[li] counts them).
+    const std::size_t u = i % static_cast<std::size_t>(c.width), v = i / static_cast<std::size_t>(c.width);
+    if (u % 3 != 0 || v % 3 != 0) continue;
+    ++sampled[li];
+    inside[li] += table.fit->hull_depth(table.fit->to_plane(c.points[i].cast<double>())) > -p.hull_margin;
   }
   const double cell_px = static_cast<double>(c.step) * c.step;
   std::vector<char> keep(nl, 0);
   for (std::size_t l = 0; l < nl; ++l) {
     if (static_cast<double>(count[l]) * cell_px < static_cast<double>(p.min_pixels)) continue;
     if (table.found()) {
-      if (static_cast<double>(inside[l]) < p.min_inside_fraction * static_cast<double>(count[l])) continue;
+      if (static_cast<double>(inside[l]) < p.min_inside_fraction * static_cast<double>(sampled[l])) continue;
       if (quantile(heights[l], 0.02) > p.max_base_height) continue;
       if (quantile(heights[l], 0.98) > p.max_height) continue;
     }
@@ -46,6 +49,29 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   if (nl < 2) return;
   const std::size_t n = c.size();
   const int w = c.width;
+  // Perimeter and table contact of each component; only components (almost) off the table can
+  // be a container's inside.
+  std::vector<std::size_t> plane_contact(nl, 0), perimeter(nl, 0);
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = c.index(u, v);
+      const int b = labels.id[i];
+      if (b < 0) continue;
+      const std::size_t nbs[4] = {i + 1, i - 1, i + static_cast<std::size_t>(w), i - static_cast<std::size_t>(w)};
+      const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
+      for (int q = 0; q < 4; ++q) {
+        if (!ok[q] || labels.id[nbs[q]] == b) continue;
+        ++perimeter[static_cast<std::size_t>(b)];
+        if (cls[nbs[q]] == CellClass::Plane) ++plane_contact[static_cast<std::size_t>(b)];
+      }
+    }
+  }
+  auto off_table = [&](std::size_t b) {
+    return static_cast<double>(plane_contact[b]) <= p.cavity_max_plane_contact * static_cast<double>(perimeter[b]);
+  };
+  bool any = false;
+  for (std::size_t b = 0; b < nl && !any; ++b) any = perimeter[b] > 0 && off_table(b);
+  if (!any) return;
   // Voronoi owner of the unlabelled non-plane cells within 4 steps of a component; src is the
   // owning component cell (for its depth).
   std::vector<int> owner = labels.id;
@@ -79,19 +105,15 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
     }
     front.swap(next);
   }
-  std::vector<std::size_t> plane_contact(nl, 0), perimeter(nl, 0);
   std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> contact;  // (count, B behind A)
   const float jump = p.cloud.depth_jump_at_1m;
   for (std::size_t i = 0; i < n; ++i) {
     const int b = owner[i];
     if (b < 0) continue;
     const int k = neighbours(i, nb);
+    if (!off_table(static_cast<std::size_t>(b))) continue;
     for (int q = 0; q < k; ++q) {
       const std::size_t j = nb[q];
-      if (labels.id[i] == b && labels.id[j] != b) {
-        ++perimeter[static_cast<std::size_t>(b)];
-        if (cls[j] == CellClass::Plane) ++plane_contact[static_cast<std::size_t>(b)];
-      }
       const int a = owner[j];
       if (a < 0 || a == b) continue;
       auto& e = contact[(static_cast<std::uint64_t>(b) << 32) | static_cast<std::uint32_t>(a)];
@@ -137,7 +159,7 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   }
   UnionFind uf(nl);
   for (std::size_t b = 0; b < nl; ++b) {
-    if (main_nb[b] < 0 || static_cast<double>(plane_contact[b]) > p.cavity_max_plane_contact * static_cast<double>(perimeter[b])) continue;
+    if (main_nb[b] < 0 || !off_table(b)) continue;
     if (2 * main_count[b] < total[b] || 2 * main_behind[b] < main_count[b]) continue;
     // A container's inside: its far rim is level with the near rim of A.
     const auto a = static_cast<std::size_t>(main_nb[b]);

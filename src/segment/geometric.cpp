@@ -45,13 +45,20 @@ GeometricSegmenter::GeometricSegmenter(GeometricParams params) : params_(std::mo
 
 namespace {
 
-// Concave angle (degrees) between the normals of cells a and c; <= 0 when convex or unknown.
-float concave_angle(const OrganizedCloud& c, std::size_t a, std::size_t b) {
+// acos in degrees to about 0.005 degrees (Abramowitz & Stegun 4.4.45).
+float acos_deg(float x) {
+  const float a = std::min(1.0f, std::abs(x));
+  const float r = std::sqrt(1.0f - a) * (1.5707288f + a * (-0.2121144f + a * (0.0742610f - 0.0187293f * a)));
+  return (x >= 0.0f ? r : 3.14159265f - r) * 57.29578f;
+}
+
+// Cosine of the angle between the normals of cells a and b when the surface between them is
+// concave (a valley: moving from a to b turns the normal against the motion); 1 otherwise.
+float concave_cos(const OrganizedCloud& c, std::size_t a, std::size_t b) {
   const Eigen::Vector3f &na = c.normals[a], &nb = c.normals[b];
-  if (na.z() == 0.0f || nb.z() == 0.0f) return 0.0f;
-  // Moving from a to b on a concave (valley) surface turns the normal against the motion.
-  if ((nb - na).dot(c.smooth[b] - c.smooth[a]) >= 0.0f) return 0.0f;
-  return std::acos(std::clamp(na.dot(nb), -1.0f, 1.0f)) * 57.29578f;
+  if (na.z() == 0.0f || nb.z() == 0.0f) return 1.0f;
+  if ((nb - na).dot(c.points[b] - c.points[a]) >= 0.0f) return 1.0f;
+  return na.dot(nb);
 }
 
 struct Classified {
@@ -77,21 +84,28 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
                            wi * (x.x() + x.y() + x.z()) * 0.57735f);
   };
   // Opponent colours, 3x3 box-filtered against sensor noise.
-  std::vector<Eigen::Vector3f> tmp(c.size());
   std::vector<Eigen::Vector3f>& col = out.colour;
   col.resize(c.size());
+  std::vector<Eigen::Vector3f> tmp(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) col[i] = opp(c.colors[i]);
   for (int v = 0; v < c.height; ++v) {
+    const std::size_t row = c.index(0, v);
     for (int u = 0; u < c.width; ++u) {
-      Eigen::Vector3f s = Eigen::Vector3f::Zero();
-      for (int k = std::max(0, u - 1); k <= std::min(c.width - 1, u + 1); ++k) s += opp(c.colors[c.index(k, v)]);
-      tmp[c.index(u, v)] = s / static_cast<float>(std::min(c.width - 1, u + 1) - std::max(0, u - 1) + 1);
+      const int a = std::max(0, u - 1), b = std::min(c.width - 1, u + 1);
+      Eigen::Vector3f s = col[row + static_cast<std::size_t>(a)] + col[row + static_cast<std::size_t>(b)];
+      if (b - a == 2) s += col[row + static_cast<std::size_t>(u)];
+      tmp[row + static_cast<std::size_t>(u)] = s / static_cast<float>(b - a + 1);
     }
   }
+  const auto cw = static_cast<std::size_t>(c.width);
   for (int v = 0; v < c.height; ++v) {
-    for (int u = 0; u < c.width; ++u) {
-      Eigen::Vector3f s = Eigen::Vector3f::Zero();
-      for (int k = std::max(0, v - 1); k <= std::min(c.height - 1, v + 1); ++k) s += tmp[c.index(u, k)];
-      col[c.index(u, v)] = s / static_cast<float>(std::min(c.height - 1, v + 1) - std::max(0, v - 1) + 1);
+    const int a = std::max(0, v - 1), b = std::min(c.height - 1, v + 1);
+    const float inv_n = 1.0f / static_cast<float>(b - a + 1);
+    const std::size_t ra = c.index(0, a), rb = c.index(0, b), rv = c.index(0, v);
+    for (std::size_t u = 0; u < cw; ++u) {
+      Eigen::Vector3f s = tmp[ra + u] + tmp[rb + u];
+      if (b - a == 2) s += tmp[rv + u];
+      col[rv + u] = s * inv_n;
     }
   }
   detail::parallel_rows(c.height, p.threads, [&](int b, int e) {
@@ -115,10 +129,11 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
           j = c.index(uu, vv);
           return c.valid(j) && depth_continuous(c.points[j].z(), x.z(), jump);
         };
-        float crease = 0.0f, colour = 0.0f;
+        float cos_crease = 1.0f, colour = 0.0f;
         std::size_t ja = 0, jb = 0;
-        if (cell(u - r, v, ja) && cell(u + r, v, jb)) crease = std::max(crease, concave_angle(c, ja, jb));
-        if (cell(u, v - r, ja) && cell(u, v + r, jb)) crease = std::max(crease, concave_angle(c, ja, jb));
+        if (cell(u - r, v, ja) && cell(u + r, v, jb)) cos_crease = std::min(cos_crease, concave_cos(c, ja, jb));
+        if (cell(u, v - r, ja) && cell(u, v + r, jb)) cos_crease = std::min(cos_crease, concave_cos(c, ja, jb));
+        const float crease = cos_crease < 1.0f ? acos_deg(cos_crease) : 0.0f;
         if (cell(u - 1, v, ja) && cell(u + 1, v, jb)) colour = std::max(colour, (col[jb] - col[ja]).norm());
         if (cell(u, v - 1, ja) && cell(u, v + 1, jb)) colour = std::max(colour, (col[jb] - col[ja]).norm());
         out.strength[i] = crease * inv_crease + wc * std::min(1.0f, colour * inv_colour);

@@ -11,23 +11,22 @@ namespace objrecon::segment::detail {
 namespace {
 
 // Label of a full-resolution pixel on a component border: the 3x3 neighbourhood cell of
-// closest inverse depth that is continuous with the pixel, unless the pixel lies on the plane.
+// closest depth that is continuous with the pixel, unless the pixel lies on the table. A pixel
+// without depth keeps its cell's label.
 int border_label(const Frame& f, const OrganizedCloud& c, const Table& table, const GeometricParams& p,
                  const GridLabels& g, int u, int v, int cu, int cv) {
-  const float z = f.depth.at(u, v);
-  if (!(z > 0.0f)) return g.id[c.index(cu, cv)];  // No depth: the cell's label.
-  const float jump = p.cloud.depth_jump_at_1m;
+  const float z = f.depth.data[static_cast<std::size_t>(v) * f.depth.width + u];
+  if (!(z > 0.0f)) return g.id[c.index(cu, cv)];
+  const float jz = p.cloud.depth_jump_at_1m * z;
   int best = -1;
   float best_d = 1e30f;
-  for (int dv = -1; dv <= 1; ++dv) {
-    for (int du = -1; du <= 1; ++du) {
-      const int uu = cu + du, vv = cv + dv;
-      if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
+  for (int vv = std::max(0, cv - 1); vv <= std::min(c.height - 1, cv + 1); ++vv) {
+    for (int uu = std::max(0, cu - 1); uu <= std::min(c.width - 1, cu + 1); ++uu) {
       const std::size_t j = c.index(uu, vv);
-      if (g.id[j] < 0 || !c.valid(j)) continue;
+      if (g.id[j] < 0) continue;
       const float zj = c.points[j].z();
-      const float d = std::abs(1.0f / zj - 1.0f / z);
-      if (d < best_d && depth_continuous(z, zj, jump)) {
+      const float d = std::abs(zj - z);
+      if (zj > 0.0f && d < best_d && d <= jz * zj) {  // depth_continuous(z, zj)
         best_d = d;
         best = g.id[j];
       }
@@ -44,63 +43,82 @@ int border_label(const Frame& f, const OrganizedCloud& c, const Table& table, co
 
 std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c, const Table& table,
                                                 const GeometricParams& p, const GridLabels& g) {
-  const int W = f.depth.width, H = f.depth.height, s = c.step;
+  const int W = f.depth.width, H = f.depth.height, s = c.step, cw = c.width, ch = c.height;
   // Cells whose 3x3 neighbourhood holds one label are interior; the others need per-pixel work.
-  std::vector<std::uint8_t> uniform(c.size(), 1);
-  for (int v = 0; v < c.height; ++v) {
-    for (int u = 0; u < c.width; ++u) {
-      const int l = g.id[c.index(u, v)];
-      for (int dv = -1; dv <= 1 && uniform[c.index(u, v)]; ++dv) {
-        for (int du = -1; du <= 1; ++du) {
-          const int uu = std::clamp(u + du, 0, c.width - 1), vv = std::clamp(v + dv, 0, c.height - 1);
-          if (g.id[c.index(uu, vv)] != l) {
-            uniform[c.index(u, v)] = 0;
-            break;
-          }
+  std::vector<std::uint8_t> hsame(c.size()), uniform(c.size());
+  for (int v = 0; v < ch; ++v) {
+    for (int u = 0; u < cw; ++u) {
+      const std::size_t i = c.index(u, v);
+      hsame[i] = g.id[c.index(std::max(0, u - 1), v)] == g.id[i] && g.id[c.index(std::min(cw - 1, u + 1), v)] == g.id[i];
+    }
+  }
+  for (int v = 0; v < ch; ++v) {
+    const std::size_t up = c.index(0, std::max(0, v - 1)), dn = c.index(0, std::min(ch - 1, v + 1));
+    for (int u = 0; u < cw; ++u) {
+      const std::size_t i = c.index(u, v), a = up + u, b = dn + u;
+      uniform[i] = hsame[i] && hsame[a] && hsame[b] && g.id[a] == g.id[i] && g.id[b] == g.id[i];
+    }
+  }
+  // Per-pixel labels, one cell block at a time.
+  Image<int> full(W, H, -1);
+  parallel_rows(ch, p.threads, [&](int b, int e) {
+    for (int cv = b; cv < e; ++cv) {
+      const int v0 = cv * s, v1 = std::min(H, v0 + s);
+      for (int cu = 0; cu < cw; ++cu) {
+        const std::size_t ci = c.index(cu, cv);
+        const int u0 = cu * s, u1 = std::min(W, u0 + s);
+        if (uniform[ci] && g.id[ci] < 0) continue;
+        for (int v = v0; v < v1; ++v) {
+          int* row = &full.data[static_cast<std::size_t>(v) * W];
+          for (int u = u0; u < u1; ++u) row[u] = uniform[ci] ? g.id[ci] : border_label(f, c, table, p, g, u, v, cu, cv);
         }
       }
     }
-  }
-  Image<int> full(W, H, -1);
-  parallel_rows(H, p.threads, [&](int b, int e) {
-    for (int v = b; v < e; ++v) {
-      const int cv = v / s;
-      for (int u = 0; u < W; ++u) {
-        const int cu = u / s;
-        const std::size_t ci = c.index(cu, cv);
-        full.at(u, v) = uniform[ci] ? g.id[ci] : border_label(f, c, table, p, g, u, v, cu, cv);
-      }
-    }
   });
+  // A label can only reach one cell beyond its cells: boxes from the grid bound each instance.
   const auto nl = static_cast<std::size_t>(g.count);
-  std::vector<Instance> out(nl);
-  std::vector<std::size_t> area(nl, 0), valid(nl, 0);
-  for (auto& inst : out) {
-    inst.mask = MaskImage(W, H, 0);
-    inst.class_id = 0;
-    inst.class_name = "object";
-    inst.box = BBox{W, H, 0, 0};
-  }
-  for (int v = 0; v < H; ++v) {
-    for (int u = 0; u < W; ++u) {
-      const int l = full.at(u, v);
+  std::vector<BBox> cell_box(nl, BBox{cw, ch, 0, 0});
+  for (int v = 0; v < ch; ++v) {
+    for (int u = 0; u < cw; ++u) {
+      const int l = g.id[c.index(u, v)];
       if (l < 0) continue;
-      const auto li = static_cast<std::size_t>(l);
-      Instance& inst = out[li];
-      inst.mask.at(u, v) = 1;
-      ++area[li];
-      valid[li] += f.depth.at(u, v) > 0.0f;
-      BBox& bb = inst.box;
+      BBox& bb = cell_box[static_cast<std::size_t>(l)];
       bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
     }
   }
   std::vector<Instance> kept;
   const double ref = 4.0 * static_cast<double>(p.min_pixels);
   for (std::size_t l = 0; l < nl; ++l) {
-    if (area[l] < p.min_pixels) continue;
-    const double a = static_cast<double>(area[l]);
-    out[l].score = static_cast<float>(static_cast<double>(valid[l]) / a * std::min(1.0, a / ref));
-    kept.push_back(std::move(out[l]));
+    const BBox& cb = cell_box[l];
+    if (cb.empty()) continue;
+    const int bu0 = std::max(0, (cb.u0 - 1) * s), bv0 = std::max(0, (cb.v0 - 1) * s);
+    const int bu1 = std::min(W, (cb.u1 + 1) * s), bv1 = std::min(H, (cb.v1 + 1) * s);
+    std::size_t area = 0, valid = 0;
+    BBox bb{W, H, 0, 0};
+    for (int v = bv0; v < bv1; ++v) {
+      const int* row = &full.data[static_cast<std::size_t>(v) * W];
+      const float* d = &f.depth.data[static_cast<std::size_t>(v) * W];
+      for (int u = bu0; u < bu1; ++u) {
+        if (row[u] != static_cast<int>(l)) continue;
+        ++area;
+        valid += d[u] > 0.0f;
+        bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
+      }
+    }
+    if (area < p.min_pixels) continue;
+    Instance inst;
+    inst.mask = MaskImage(W, H, 0);
+    for (int v = bb.v0; v < bb.v1; ++v) {
+      const int* row = &full.data[static_cast<std::size_t>(v) * W];
+      std::uint8_t* m = &inst.mask.data[static_cast<std::size_t>(v) * W];
+      for (int u = bb.u0; u < bb.u1; ++u) m[u] = row[u] == static_cast<int>(l) ? 1 : 0;
+    }
+    inst.class_id = 0;
+    inst.class_name = "object";
+    inst.box = bb;
+    const double a = static_cast<double>(area);
+    inst.score = static_cast<float>(static_cast<double>(valid) / a * std::min(1.0, a / ref));
+    kept.push_back(std::move(inst));
   }
   std::stable_sort(kept.begin(), kept.end(), [](const Instance& a, const Instance& b) { return a.score > b.score; });
   return kept;

@@ -10,6 +10,52 @@
 
 namespace objrecon::segment {
 
+namespace {
+
+struct Block {
+  float z;  ///< 0 = no valid sample.
+  Eigen::Vector3f rgb;
+};
+
+// Depth and mean colour of an nu x nv pixel block whose top-left pixel d/col point at (row
+// stride W): the mean of the valid depths on the nearest surface (within the depth jump of the
+// nearest sample). NU, NV > 0 fix the size at compile time so that the loops unroll.
+template <int NU, int NV>
+Block sample_block(const float* d, const Rgb8* col, std::size_t W, int nu, int nv, float jump) {
+  if constexpr (NU > 0) nu = NU;
+  if constexpr (NV > 0) nv = NV;
+  constexpr float kFar = 1e30f;
+  float zmin = kFar;
+  int r = 0, g = 0, b = 0;
+  for (int v = 0; v < nv; ++v) {
+    for (int u = 0; u < nu; ++u) {
+      const float q = d[v * W + u];
+      zmin = std::min(zmin, q > 0.0f ? q : kFar);
+      const Rgb8 c = col[v * W + u];
+      r += c.r;
+      g += c.g;
+      b += c.b;
+    }
+  }
+  Block out{0.0f, Eigen::Vector3f(static_cast<float>(r), static_cast<float>(g), static_cast<float>(b)) /
+                      static_cast<float>(nu * nv)};
+  if (zmin == kFar) return out;
+  const float jz = jump * zmin;
+  float zs = 0.0f, m = 0.0f;
+  for (int v = 0; v < nv; ++v) {
+    for (int u = 0; u < nu; ++u) {
+      const float q = d[v * W + u];
+      const float ok = (q > 0.0f && q - zmin <= jz * q) ? 1.0f : 0.0f;
+      zs += ok * q;
+      m += ok;
+    }
+  }
+  out.z = zs / m;
+  return out;
+}
+
+}  // namespace
+
 void CloudParams::validate() const {
   if (step < 1 || step > 8) throw std::invalid_argument("CloudParams: step must be in 1..8");
   if (!(depth_jump_at_1m > 0.0f)) throw std::invalid_argument("CloudParams: depth_jump_at_1m must be > 0");
@@ -34,17 +80,19 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
   const int cw = c.width, ch = c.height;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
   c.points.assign(n, Eigen::Vector3f::Zero());
-  c.smooth.assign(n, Eigen::Vector3f::Zero());
   c.normals.assign(n, Eigen::Vector3f::Zero());
   c.colors.assign(n, Eigen::Vector3f::Zero());
   std::vector<float> inv(n, 0.0f), inv_s(n, 0.0f);  // Inverse depth (disparity-like), 0 = none.
-  std::vector<Eigen::Vector3f> ray(n);
+  std::vector<Eigen::Vector3f> sp(n);                 // Smoothed points (where inv_s != 0).
   const float jump = p.depth_jump_at_1m;  // |1/za - 1/zb| <= jump  <=>  depth_continuous().
   // Eq. (1) inverted: the unit-depth ray is affine in (u, v), so three calls give all block centres.
   const Eigen::Vector3d r00 = pixel_ray(frame.intrinsics, 0.0, 0.0);
   const Eigen::Vector3f ru = (pixel_ray(frame.intrinsics, 1.0, 0.0) - r00).cast<float>();
   const Eigen::Vector3f rv = (pixel_ray(frame.intrinsics, 0.0, 1.0) - r00).cast<float>();
   const Eigen::Vector3f r0 = r00.cast<float>();
+  std::vector<float> ucen(static_cast<std::size_t>(cw)), vcen(static_cast<std::size_t>(ch));  // Block centres.
+  for (int U = 0; U < cw; ++U) ucen[static_cast<std::size_t>(U)] = 0.5f * static_cast<float>(U * s + std::min(U * s + s, W) - 1);
+  for (int V = 0; V < ch; ++V) vcen[static_cast<std::size_t>(V)] = 0.5f * static_cast<float>(V * s + std::min(V * s + s, H) - 1);
 
   detail::parallel_rows(ch, threads, [&](int b, int e) {
     for (int V = b; V < e; ++V) {
@@ -52,61 +100,44 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
       for (int U = 0; U < cw; ++U) {
         const int u0 = U * s, u1 = std::min(u0 + s, W);
         const std::size_t i = static_cast<std::size_t>(V) * cw + U;
-        ray[i] = r0 + 0.5f * static_cast<float>(u0 + u1 - 1) * ru + 0.5f * static_cast<float>(v0 + v1 - 1) * rv;
-        float zmin = 0.0f;
-        int r = 0, g = 0, bl = 0;
-        for (int v = v0; v < v1; ++v) {
-          const float* d = &frame.depth.data[static_cast<std::size_t>(v) * W];
-          const Rgb8* col = &frame.color.data[static_cast<std::size_t>(v) * W];
-          for (int u = u0; u < u1; ++u) {
-            if (d[u] > 0.0f && (zmin == 0.0f || d[u] < zmin)) zmin = d[u];
-            r += col[u].r;
-            g += col[u].g;
-            bl += col[u].b;
-          }
-        }
-        const float area = static_cast<float>((u1 - u0) * (v1 - v0));
-        c.colors[i] = Eigen::Vector3f(static_cast<float>(r), static_cast<float>(g), static_cast<float>(bl)) / area;
-        if (zmin == 0.0f) continue;
-        // Mean of the samples on the nearest surface of the block.
-        const float jz = jump * zmin;
-        float zs = 0.0f;
-        int m = 0;
-        for (int v = v0; v < v1; ++v) {
-          const float* d = &frame.depth.data[static_cast<std::size_t>(v) * W];
-          for (int u = u0; u < u1; ++u) {
-            if (d[u] > 0.0f && d[u] - zmin <= jz * d[u]) {
-              zs += d[u];
-              ++m;
-            }
-          }
-        }
-        const float z = zs / static_cast<float>(m);
-        inv[i] = 1.0f / z;
-        c.points[i] = ray[i] * z;
+        const std::size_t px = static_cast<std::size_t>(v0) * W + u0;
+        const float* d = &frame.depth.data[px];
+        const Rgb8* col = &frame.color.data[px];
+        const bool full2 = s == 2 && u1 - u0 == 2 && v1 - v0 == 2;
+        const Block blk = full2 ? sample_block<2, 2>(d, col, static_cast<std::size_t>(W), 2, 2, jump)
+                                : sample_block<0, 0>(d, col, static_cast<std::size_t>(W), u1 - u0, v1 - v0, jump);
+        c.colors[i] = blk.rgb;
+        if (blk.z == 0.0f) continue;
+        inv[i] = 1.0f / blk.z;
+        c.points[i] = (r0 + ucen[static_cast<std::size_t>(U)] * ru + vcen[static_cast<std::size_t>(V)] * rv) * blk.z;
       }
     }
   });
   // Edge-preserving 3x3 mean of inverse depth (exact on planes, where 1/z is affine in u, v).
   detail::parallel_rows(ch, threads, [&](int b, int e) {
     for (int V = b; V < e; ++V) {
+      const float* rows[3];
+      for (int k = 0; k < 3; ++k) rows[k] = &inv[static_cast<std::size_t>(std::clamp(V - 1 + k, 0, ch - 1)) * cw];
+      const bool row_ok[3] = {V > 0, true, V + 1 < ch};
       for (int U = 0; U < cw; ++U) {
         const std::size_t i = static_cast<std::size_t>(V) * cw + U;
         const float w = inv[i];
         if (w == 0.0f) continue;
+        const int ul = std::max(0, U - 1), ur = std::min(cw - 1, U + 1);
         float sum = 0.0f;
-        int m = 0;
-        for (int vv = std::max(0, V - 1); vv <= std::min(ch - 1, V + 1); ++vv) {
-          const float* row = &inv[static_cast<std::size_t>(vv) * cw];
-          for (int uu = std::max(0, U - 1); uu <= std::min(cw - 1, U + 1); ++uu) {
-            if (row[uu] != 0.0f && std::abs(row[uu] - w) <= jump) {
-              sum += row[uu];
-              ++m;
-            }
+        float m = 0.0f;
+        for (int k = 0; k < 3; ++k) {
+          if (!row_ok[k]) continue;
+          for (int uu : {ul, U, ur}) {
+            const float q = rows[k][uu];
+            const float ok = (q != 0.0f && std::abs(q - w) <= jump) ? 1.0f : 0.0f;
+            sum += ok * q;
+            m += ok;
           }
         }
-        inv_s[i] = sum / static_cast<float>(m);
-        c.smooth[i] = ray[i] / inv_s[i];
+        // Duplicate taps at the left/right grid border only re-weight the mean slightly.
+        inv_s[i] = sum / m;
+        sp[i] = c.points[i] * (w * m / sum);  // Same ray, smoothed depth.
       }
     }
   });
@@ -118,17 +149,17 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
         const std::size_t i = static_cast<std::size_t>(V) * cw + U;
         const float w = inv_s[i];
         if (w == 0.0f) continue;
-        auto ok = [&](int uu, int vv) {
-          if (uu < 0 || vv < 0 || uu >= cw || vv >= ch) return false;
-          const float q = inv_s[static_cast<std::size_t>(vv) * cw + uu];
-          return q != 0.0f && std::abs(q - w) <= jump;
+        auto ok = [&](bool inside, std::size_t k) {
+          return inside && inv_s[k] != 0.0f && std::abs(inv_s[k] - w) <= jump;
         };
-        const bool l = ok(U - r, V), rt = ok(U + r, V), t = ok(U, V - r), bo = ok(U, V + r);
+        const std::size_t rr = static_cast<std::size_t>(r) * static_cast<std::size_t>(cw);
+        const bool l = ok(U >= r, i - static_cast<std::size_t>(r)), rt = ok(U + r < cw, i + static_cast<std::size_t>(r));
+        const bool t = ok(V >= r, i - rr), bo = ok(V + r < ch, i + rr);
         if (!(l || rt) || !(t || bo)) continue;
-        const Eigen::Vector3f& x = c.smooth[i];
         const std::size_t sr = static_cast<std::size_t>(r), rw = sr * static_cast<std::size_t>(cw);
-        const Eigen::Vector3f du = (rt ? c.smooth[i + sr] : x) - (l ? c.smooth[i - sr] : x);
-        const Eigen::Vector3f dv = (bo ? c.smooth[i + rw] : x) - (t ? c.smooth[i - rw] : x);
+        const Eigen::Vector3f& x = sp[i];
+        const Eigen::Vector3f du = (rt ? sp[i + sr] : x) - (l ? sp[i - sr] : x);
+        const Eigen::Vector3f dv = (bo ? sp[i + rw] : x) - (t ? sp[i - rw] : x);
         Eigen::Vector3f nrm = du.cross(dv);
         const float len = nrm.norm();
         if (!(len > 0.0f)) continue;

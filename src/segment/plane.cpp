@@ -42,32 +42,46 @@ double PlaneFit::hull_depth(const Eigen::Vector2d& q) const {
 
 namespace {
 
-bool inlier(const Plane& pl, const Eigen::Vector3f& x, const Eigen::Vector3f& n, const PlaneParams& p,
-            double cos_tol) {
-  const Eigen::Vector3d xd = x.cast<double>();
-  if (std::abs(pl.distance(xd)) > plane_tolerance(p, xd.z())) return false;
-  return std::abs(pl.n.dot(n.cast<double>())) >= cos_tol;
+// A cell prepared for scoring: point, normal and inlier tolerance, in float.
+struct Sample {
+  Eigen::Vector3f x, n;
+  float tol;
+};
+
+struct PlaneF {
+  Eigen::Vector3f n;
+  float d;
+};
+
+bool inlier(const PlaneF& pl, const Sample& s, float cos_tol) {
+  return std::abs(pl.n.dot(s.x) + pl.d) <= s.tol && std::abs(pl.n.dot(s.n)) >= cos_tol;
 }
 
-// Total least squares plane through the selected cells.
-bool refit(const OrganizedCloud& c, const std::vector<std::uint8_t>& sel, Plane& out) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t m = 0;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (sel[i]) {
-      mean += c.points[i].cast<double>();
-      ++m;
-    }
+// Total least squares plane through the inliers of `pl` among `samples`; false when too few.
+bool refit(const std::vector<Sample>& samples, float cos_tol, PlaneF& pl) {
+  // Sums relative to the first sample keep the second moments well conditioned.
+  const Eigen::Vector3f o = samples.empty() ? Eigen::Vector3f::Zero() : samples.front().x;
+  double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0, m = 0;
+  for (const Sample& s : samples) {
+    if (!inlier(pl, s, cos_tol)) continue;
+    const double x = s.x.x() - o.x(), y = s.x.y() - o.y(), z = s.x.z() - o.z();
+    sx += x;
+    sy += y;
+    sz += z;
+    xx += x * x;
+    xy += x * y;
+    xz += x * z;
+    yy += y * y;
+    yz += y * z;
+    zz += z * z;
+    m += 1.0;
   }
-  if (m < 3) return false;
-  mean /= static_cast<double>(m);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (sel[i]) {
-      const Eigen::Vector3d r = c.points[i].cast<double>() - mean;
-      cov += r * r.transpose();
-    }
-  }
+  if (m < 3.0) return false;
+  const Eigen::Vector3d mean_o(sx / m, sy / m, sz / m);
+  Eigen::Matrix3d cov;
+  cov << xx / m, xy / m, xz / m, xy / m, yy / m, yz / m, xz / m, yz / m, zz / m;
+  cov -= mean_o * mean_o.transpose();
+  const Eigen::Vector3d mean = mean_o + o.cast<double>();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   Eigen::Vector3d n = es.eigenvectors().col(0);
   double d = -n.dot(mean);
@@ -75,8 +89,7 @@ bool refit(const OrganizedCloud& c, const std::vector<std::uint8_t>& sel, Plane&
     n = -n;
     d = -d;
   }
-  out.n = n;
-  out.d = d;
+  pl = {n.cast<float>(), static_cast<float>(d)};
   return true;
 }
 
@@ -109,38 +122,47 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   p.validate();
   PlaneFit fit;
   fit.inliers.assign(c.size(), 0);
-  std::vector<std::size_t> cand;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.valid(i) && c.has_normal(i)) cand.push_back(i);
+  // Scoring set (an even subsample of the cells with normals) and refit set (every other cell
+  // in both directions).
+  auto usable = [&](std::size_t i) { return c.valid(i) && c.has_normal(i); };
+  auto sample = [&](std::size_t i) {
+    return Sample{c.points[i], c.normals[i], static_cast<float>(plane_tolerance(p, c.points[i].z()))};
+  };
+  std::size_t ncand = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) ncand += usable(i);
+  if (ncand < 3) return fit;
+  const std::size_t stride = std::max<std::size_t>(1, ncand / p.eval_points);
+  std::vector<Sample> eval, sub;
+  eval.reserve(ncand / stride + 1);
+  sub.reserve(ncand / 4 + c.width);
+  std::size_t k = 0;
+  for (int v = 0; v < c.height; ++v) {
+    for (int u = 0; u < c.width; ++u) {
+      const std::size_t i = c.index(u, v);
+      if (!usable(i)) continue;
+      if (k++ % stride == 0) eval.push_back(sample(i));
+      if (u % 2 == 0 && v % 2 == 0) sub.push_back(sample(i));
+    }
   }
-  if (cand.size() < 3) return fit;
-  // Even subsample for scoring.
-  std::vector<std::size_t> eval;
-  const std::size_t stride = std::max<std::size_t>(1, cand.size() / p.eval_points);
-  for (std::size_t k = 0; k < cand.size(); k += stride) eval.push_back(cand[k]);
-
-  const double cos_tol = std::cos(p.normal_tol_deg * M_PI / 180.0);
+  const auto cos_tol = static_cast<float>(std::cos(p.normal_tol_deg * M_PI / 180.0));
   std::mt19937 rng(p.seed);
   std::uniform_int_distribution<std::size_t> pick(0, eval.size() - 1);
-  Plane best;
+  PlaneF best{Eigen::Vector3f::UnitZ(), 0.0f};
   std::size_t best_score = 0;
   double needed = static_cast<double>(p.max_iterations);
   for (int it = 0; it < p.max_iterations && it < needed; ++it) {
-    const Eigen::Vector3f& a = c.points[eval[pick(rng)]];
-    const std::size_t ib = eval[pick(rng)], ic = eval[pick(rng)];
-    const Eigen::Vector3d pa = a.cast<double>();
-    Eigen::Vector3d n = (c.points[ib].cast<double>() - pa).cross(c.points[ic].cast<double>() - pa);
-    const double len = n.norm();
-    if (len < 1e-9) continue;
+    const Sample& a = eval[pick(rng)];
+    const Sample& b = eval[pick(rng)];
+    const Sample& d = eval[pick(rng)];
+    Eigen::Vector3f n = (b.x - a.x).cross(d.x - a.x);
+    const float len = n.norm();
+    if (!(len > 1e-9f)) continue;
     n /= len;
-    Plane h{n, -n.dot(pa)};
-    if (h.d < 0.0) h = Plane{-h.n, -h.d};
-    if (std::abs(h.n.dot(c.normals[ib].cast<double>())) < cos_tol ||
-        std::abs(h.n.dot(c.normals[ic].cast<double>())) < cos_tol) {
-      continue;
-    }
+    PlaneF h{n, -n.dot(a.x)};
+    if (h.d < 0.0f) h = {-h.n, -h.d};
+    if (std::abs(h.n.dot(b.n)) < cos_tol || std::abs(h.n.dot(d.n)) < cos_tol) continue;
     std::size_t score = 0;
-    for (std::size_t i : eval) score += inlier(h, c.points[i], c.normals[i], p, cos_tol);
+    for (const Sample& s : eval) score += inlier(h, s, cos_tol);
     if (score > best_score) {
       best_score = score;
       best = h;
@@ -151,36 +173,38 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
     }
   }
   if (static_cast<double>(best_score) < p.min_inlier_fraction * static_cast<double>(eval.size())) return fit;
-
-  Plane pl = best;
-  for (int r = 0; r <= p.refine_iterations; ++r) {
-    fit.inlier_count = 0;
-    for (std::size_t i : cand) {
-      fit.inliers[i] = inlier(pl, c.points[i], c.normals[i], p, cos_tol);
-      fit.inlier_count += fit.inliers[i];
-    }
-    if (r == p.refine_iterations || !refit(c, fit.inliers, pl)) break;
+  PlaneF pl = best;
+  for (int r = 0; r < p.refine_iterations; ++r) {
+    if (!refit(sub, cos_tol, pl)) break;
   }
-  if (static_cast<double>(fit.inlier_count) < p.min_inlier_fraction * static_cast<double>(cand.size())) {
+  // Final inliers over all cells.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double ss = 0.0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!usable(i)) continue;
+    const Sample s = sample(i);
+    if (!inlier(pl, s, cos_tol)) continue;
+    fit.inliers[i] = 1;
+    ++fit.inlier_count;
+    const double e = pl.n.dot(s.x) + pl.d;
+    mean += s.x.cast<double>();
+    ss += e * e;
+  }
+  if (fit.inlier_count < 3 ||
+      static_cast<double>(fit.inlier_count) < p.min_inlier_fraction * static_cast<double>(ncand)) {
     return PlaneFit{false, {}, std::vector<std::uint8_t>(c.size(), 0), 0, 0.0, {}, {}, {}, {}};
   }
   fit.found = true;
-  fit.plane = pl;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  double ss = 0.0;
-  for (std::size_t i : cand) {
-    if (!fit.inliers[i]) continue;
-    const Eigen::Vector3d x = c.points[i].cast<double>();
-    mean += x;
-    ss += pl.distance(x) * pl.distance(x);
-  }
+  fit.plane.n = pl.n.cast<double>().normalized();
+  fit.plane.d = static_cast<double>(pl.d);
   const double m = static_cast<double>(fit.inlier_count);
   fit.rms = std::sqrt(ss / m);
   mean /= m;
-  fit.origin = mean - pl.distance(mean) * pl.n;
-  const Eigen::Vector3d ref = std::abs(pl.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  fit.e1 = pl.n.cross(ref).normalized();
-  fit.e2 = pl.n.cross(fit.e1);
+  const Plane& P = fit.plane;
+  fit.origin = mean - P.distance(mean) * P.n;
+  const Eigen::Vector3d ref = std::abs(P.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  fit.e1 = P.n.cross(ref).normalized();
+  fit.e2 = P.n.cross(fit.e1);
   // Points on a plane in front of the camera map to the image by a homography, which keeps
   // convex hulls: the leftmost and rightmost inlier of each grid row carry the whole hull.
   std::vector<Eigen::Vector2d> pts;

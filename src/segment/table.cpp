@@ -8,34 +8,47 @@ namespace objrecon::segment::detail {
 
 namespace {
 
-// Mean of `value` over the cells with weight 1 in a (2r+1)^2 window, via summed-area tables;
+// Mean of `value` over the cells with use = 1 in a (2r+1)^2 window (separable running sums);
 // `fallback` where the window holds none.
 std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const std::vector<std::uint8_t>& use,
                             int r, float fallback) {
-  const std::size_t W = static_cast<std::size_t>(w) + 1;
-  std::vector<double> s(W * (static_cast<std::size_t>(h) + 1), 0.0), n(s.size(), 0.0);
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  std::vector<float> hs(n), hn(n);
   for (int v = 0; v < h; ++v) {
-    double rs = 0.0, rn = 0.0;
-    for (int u = 0; u < w; ++u) {
-      const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      if (use[i]) {
-        rs += value[i];
-        rn += 1.0;
+    const std::size_t row = static_cast<std::size_t>(v) * w;
+    float s = 0.0f, m = 0.0f;
+    // Running window [u - r, u + r] along the row.
+    for (int u = -r; u < w; ++u) {
+      const int in = u + r, out = u - r - 1;
+      if (in < w && use[row + in]) {
+        s += value[row + in];
+        m += 1.0f;
       }
-      const std::size_t k = (static_cast<std::size_t>(v) + 1) * W + u + 1;
-      s[k] = s[k - W] + rs;
-      n[k] = n[k - W] + rn;
+      if (out >= 0 && use[row + out]) {
+        s -= value[row + out];
+        m -= 1.0f;
+      }
+      if (u >= 0) {
+        hs[row + u] = s;
+        hn[row + u] = m;
+      }
     }
   }
-  std::vector<float> out(static_cast<std::size_t>(w) * h, fallback);
-  for (int v = 0; v < h; ++v) {
-    const auto v0 = static_cast<std::size_t>(std::max(0, v - r)), v1 = static_cast<std::size_t>(std::min(h, v + r + 1));
+  std::vector<float> out(n, fallback);
+  std::vector<float> s(static_cast<std::size_t>(w), 0.0f), m(static_cast<std::size_t>(w), 0.0f);
+  for (int v = -r; v < h; ++v) {
+    const int in = v + r, gone = v - r - 1;
     for (int u = 0; u < w; ++u) {
-      const auto u0 = static_cast<std::size_t>(std::max(0, u - r)), u1 = static_cast<std::size_t>(std::min(w, u + r + 1));
-      const double cnt = n[v1 * W + u1] - n[v0 * W + u1] - n[v1 * W + u0] + n[v0 * W + u0];
-      if (cnt < 1.0) continue;
-      const double sum = s[v1 * W + u1] - s[v0 * W + u1] - s[v1 * W + u0] + s[v0 * W + u0];
-      out[static_cast<std::size_t>(v) * w + u] = static_cast<float>(sum / cnt);
+      const auto uu = static_cast<std::size_t>(u);
+      if (in < h) {
+        s[uu] += hs[static_cast<std::size_t>(in) * w + uu];
+        m[uu] += hn[static_cast<std::size_t>(in) * w + uu];
+      }
+      if (gone >= 0) {
+        s[uu] -= hs[static_cast<std::size_t>(gone) * w + uu];
+        m[uu] -= hn[static_cast<std::size_t>(gone) * w + uu];
+      }
+      if (v >= 0 && m[uu] > 0.5f) out[static_cast<std::size_t>(v) * w + uu] = s[uu] / m[uu];
     }
   }
   return out;

@@ -1,1 +1,6 @@
 # tests for segment
+objrecon_add_test(test_segment_ground_truth SOURCES test_ground_truth.cpp LIBS objrecon::segment objrecon::io)
+objrecon_add_test(test_segment_plane SOURCES test_plane.cpp LIBS objrecon::segment)
+objrecon_add_test(test_segment_geometric SOURCES test_geometric.cpp LIBS objrecon::segment)
+objrecon_add_test(test_segment_geometric_ycbv SOURCES test_geometric_ycbv.cpp
+                  LIBS objrecon::segment objrecon::io objrecon::eval)

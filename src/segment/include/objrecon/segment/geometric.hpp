@@ -60,7 +60,7 @@ struct GeometricParams {
   /// Cells without depth up to this many cells from valid ones join the neighbour (a component
   /// or the background) of most similar colour, in increasing colour difference: a black cap or
   /// shiny lid joins its object, an infrared shadow on the table stays background.
-  int invalid_reach = 8;
+  int invalid_reach = 12;
 
   // Support area.
   /// Objects must stand on the plane or on other objects: the lowest point of a component must be

@@ -35,9 +35,8 @@ struct OrganizedCloud {
   /// Camera frame, metres. A cell's depth is the mean of the valid pixel depths of its block that
   /// lie within the depth jump of the nearest one; z = 0 marks a cell without valid depth.
   std::vector<Eigen::Vector3f> points;
-  /// Mean of the continuous 3x3 neighbourhood of `points` (less noisy; same validity).
-  std::vector<Eigen::Vector3f> smooth;
-  /// Unit normals pointing towards the camera; zero when unknown.
+  /// Unit normals pointing towards the camera, from the points smoothed by an edge-preserving 3x3
+  /// mean of inverse depth; zero when unknown.
   std::vector<Eigen::Vector3f> normals;
   std::vector<Eigen::Vector3f> colors;  ///< Mean RGB of the block, 0..255.
 
