@@ -25,8 +25,9 @@ struct BccDropParams {
   /// d_c is chosen so that the mean neighbour count is this fraction of m (Eq. 10; the paper
   /// suggests 1-2 %, after its ref. [44]). Dimensionless, in (0, 1).
   double neighbor_fraction = 0.02;
-  /// Paper mode: radial factor lambda of Algorithm 1, line 16. Dimensionless, > 0.
-  double lambda = 1.5;
+  /// Paper mode: radial factor lambda of Algorithm 1, line 16. Dimensionless, > 0. Measured on
+  /// YCB-Video 0000-0002 (README): 1.5 keeps 60-90 % coverage, 2.5 keeps 78-98 % at equal error.
+  double lambda = 2.5;
   /// Cluster mode: sorted n_i are split where two neighbours are more than
   /// g = max(gap_min_m, gap_dc_factor * d_c) apart. Metres / dimensionless.
   double gap_min_m = 0.010;
