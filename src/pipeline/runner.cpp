@@ -189,7 +189,6 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
                const RunOptions& options, const Progress& progress) {
   options.validate();
   const bool write = !options.out_dir.empty();
-  if (write) std::filesystem::create_directories(options.out_dir);
   const std::size_t total = std::min(source.size().value_or(0),
                                      options.max_frames ? options.max_frames : SIZE_MAX);
   Channel<ReadItem> to_compute(options.queue_depth);
@@ -219,6 +218,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
       while (auto item = to_write.pop()) {
         const auto t0 = Clock::now();
         if (write) {
+          std::filesystem::create_directories(options.out_dir);  // once there is something to write
           std::vector<ObjectPoint> pts;
           for (const auto& o : item->rec.objects) pts.insert(pts.end(), o.points.begin(), o.points.end());
           const std::string& id = item->frame.id;
@@ -287,7 +287,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   sum.compute = stats(sum.per_frame, [](const StageTimes& t) { return t.compute(); });
   sum.fps_compute = sum.compute.median > 0 ? 1000.0 / sum.compute.median : 0.0;
   sum.fps_end_to_end = sum.wall_s > 0 ? static_cast<double>(sum.frames) / sum.wall_s : 0.0;
-  if (write) {
+  if (write && sum.frames > 0) {
     auto st = [](const StageStats& s) { return json{{"mean", s.mean}, {"median", s.median}}; };
     json j{{"frames", sum.frames},
            {"source", source.description()},
