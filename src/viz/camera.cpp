@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 namespace objrecon::viz {
 
@@ -69,23 +70,26 @@ Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& targe
 }
 
 OrbitCamera camera_for(ViewKind kind, const VizScene& scene) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  std::size_t n = 0;
+  std::vector<Eigen::Vector3f> pts;
   for (const auto& o : scene.objects)
-    for (const auto& p : o.kept) {
-      sum += to_world(p.p).cast<double>();
-      ++n;
-    }
+    for (const auto& p : o.kept) pts.push_back(to_world(p.p));
   OrbitCamera c;
   if (scene.intrinsics.fy > 0 && scene.image.height > 0)
     c.fov_y_deg = 2.0f * std::atan(0.5f * static_cast<float>(scene.image.height) /
                                    static_cast<float>(scene.intrinsics.fy)) * 180.0f / kPi;
-  if (n == 0) return c;
-  c.target = (sum / static_cast<double>(n)).cast<float>();
-  float r = 0;
-  for (const auto& o : scene.objects)
-    for (const auto& p : o.kept) r = std::max(r, (to_world(p.p) - c.target).norm());
-  r = std::max(r, 0.05f);
+  if (pts.empty()) return c;
+  // Robust framing: the per-axis median as the centre, the 95th percentile distance as the
+  // radius, so that one stray far-away segment does not shrink the objects to a dot.
+  std::vector<float> a(pts.size());
+  for (int k = 0; k < 3; ++k) {
+    for (std::size_t i = 0; i < pts.size(); ++i) a[i] = pts[i][k];
+    std::nth_element(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2), a.end());
+    c.target[k] = a[a.size() / 2];
+  }
+  for (std::size_t i = 0; i < pts.size(); ++i) a[i] = (pts[i] - c.target).norm();
+  const auto q = static_cast<std::ptrdiff_t>((a.size() - 1) * 95 / 100);
+  std::nth_element(a.begin(), a.begin() + q, a.end());
+  const float r = std::max(a[static_cast<std::size_t>(q)], 0.05f);
   const float fit = 1.15f * r / std::sin(rad(c.fov_y_deg) / 2);
   switch (kind) {
     case ViewKind::Front:  // The sensor's own viewpoint: eye at the origin.

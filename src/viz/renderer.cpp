@@ -225,8 +225,8 @@ void Renderer::set_scene(const VizScene& scene) {
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, scene.image.width, scene.image.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
                    scene.image.data.data());
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   }

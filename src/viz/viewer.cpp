@@ -162,6 +162,7 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
   WindowState st;
   st.draw = params.draw;
   st.control = &control;
+  st.view = params.view;
   glfwSetWindowUserPointer(win, &st);
   glfwSetKeyCallback(win, on_key);
   glfwSetMouseButtonCallback(win, on_button);

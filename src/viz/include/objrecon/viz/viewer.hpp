@@ -45,6 +45,7 @@ struct ViewerParams {
   /// Close after this long (0 = when the user closes the window), seconds.
   double max_seconds = 0;
   bool vsync = false;  ///< Off: draw as fast as possible (the FPS in the overlay is then the ceiling).
+  ViewKind view = ViewKind::Orbit;  ///< Initial view (V cycles).
   DrawOptions draw;    ///< Initial toggles and colours; the camera is fitted to the first scene.
   void validate() const;
 };

@@ -1,0 +1,56 @@
+#include "cmd_render.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <stdexcept>
+
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/image_io.hpp"
+#include "objrecon/viz/offscreen.hpp"
+
+namespace objrecon::app {
+
+void parse_size(const std::string& s, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+    throw std::invalid_argument("bad size '" + s + "' (expected WxH, e.g. 1280x480)");
+  width = w;
+  height = h;
+}
+
+int run_render_command(const RenderCliOptions& o) {
+  try {
+    int w = 0, h = 0;
+    parse_size(o.size, w, h);
+    viz::DrawOptions d;
+    const viz::ViewKind view = viz::parse_view_kind(o.view);
+    d.colors = viz::parse_color_mode(o.colors);
+    io::SourceOptions so;
+    so.path = o.input;
+    so.format = io::parse_format(o.format);
+    so.depth_scale = o.depth_scale;
+    auto source = io::open_source(so);
+    if (const auto n = source->size(); n && o.frame >= *n)
+      throw std::out_of_range(o.input + ": no frame " + std::to_string(o.frame) + " (the recording has " +
+                              std::to_string(*n) + ")");
+    source->seek(o.frame);
+    const auto frame = source->next();
+    if (!frame) throw std::out_of_range(o.input + ": no frame " + std::to_string(o.frame));
+    const viz::VizScene scene = viz::load_recon_frame(o.recon, *frame);
+    d.camera = viz::camera_for(view, scene);
+    d.overlay = {"FRAME " + scene.frame_id, std::to_string(scene.objects.size()) + " OBJECTS  " +
+                                                std::to_string(scene.point_count()) + " POINTS",
+                 o.view + " VIEW"};
+    viz::OffscreenRenderer r(w, h);
+    io::write_color_png(o.out, r.render(scene, d));
+    std::fprintf(stderr, "objrecon render: frame %s (%zu objects) -> %s\n", scene.frame_id.c_str(),
+                 scene.objects.size(), o.out.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace objrecon::app
