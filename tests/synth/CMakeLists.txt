@@ -1,2 +1,9 @@
 # tests for synth
 objrecon_add_test(test_synth_rng SOURCES test_synth_rng.cpp LIBS objrecon::synth)
+objrecon_add_test(test_synth_shapes SOURCES test_synth_shapes.cpp LIBS objrecon::synth)
+objrecon_add_test(test_synth_structured_light SOURCES test_synth_structured_light.cpp LIBS objrecon::synth)
+objrecon_add_test(test_synth_tof SOURCES test_synth_tof.cpp LIBS objrecon::synth)
+objrecon_add_test(test_synth_scene SOURCES test_synth_scene.cpp LIBS objrecon::synth objrecon::eval objrecon::io)
+objrecon_add_test(test_synth_output SOURCES test_synth_output.cpp LIBS objrecon::synth objrecon::io)
+objrecon_add_test(test_synth_pipeline SOURCES test_synth_pipeline.cpp
+                  LIBS objrecon::synth objrecon::pipeline objrecon::segment objrecon::eval objrecon::io)

@@ -28,7 +28,7 @@ struct StructuredLightParams {
   double lateral_sigma_px = 0.8;    ///< Lateral noise at depth edges, IR px (Nguyen et al.).
   double edge_jump_m = 0.02;        ///< Neighbour depth difference that makes an edge, m.
   double max_incidence_deg = 78;    ///< No depth beyond this angle to the surface normal, deg.
-  double min_ir_albedo = 0.1;       ///< No depth on surfaces darker than this in the NIR.
+  double min_ir_albedo = 0.04;      ///< No depth on surfaces darker than this in the NIR.
   double dropout = 0.002;           ///< Share of pixels randomly without depth.
   double min_depth_m = 0.5, max_depth_m = 3.5;  ///< Working range, m.
   void validate() const;            ///< Throws std::invalid_argument.
