@@ -23,6 +23,7 @@ int run_render_command(const RenderCliOptions& o) {
   try {
     int w = 0, h = 0;
     parse_size(o.size, w, h);
+    if (o.bits < 1 || o.bits > 8) throw std::invalid_argument("--bits must be within [1, 8]");
     viz::DrawOptions d;
     const viz::ViewKind view = viz::parse_view_kind(o.view);
     d.colors = viz::parse_color_mode(o.colors);
@@ -43,7 +44,7 @@ int run_render_command(const RenderCliOptions& o) {
                                                 std::to_string(scene.point_count()) + " POINTS",
                  o.view + " VIEW"};
     viz::OffscreenRenderer r(w, h);
-    io::write_color_png(o.out, r.render(scene, d));
+    io::write_color_png(o.out, viz::posterize(r.render(scene, d), o.bits));
     std::fprintf(stderr, "objrecon render: frame %s (%zu objects) -> %s\n", scene.frame_id.c_str(),
                  scene.objects.size(), o.out.c_str());
     return 0;

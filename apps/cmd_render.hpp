@@ -16,6 +16,7 @@ struct RenderCliOptions {
   std::string size = "1280x480";  ///< WxH of the whole picture (image left, 3D view right).
   std::size_t frame = 0;        ///< Position of the frame in the recording, 0-based.
   double depth_scale = 1000.0;  ///< Plain folder: depth value / scale = metres.
+  int bits = 8;                 ///< Colour bits per channel in the PNG (5 keeps docs images small).
 };
 
 /// Renders and writes the PNG; returns the exit code (errors print one line and return 1).

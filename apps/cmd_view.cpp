@@ -95,6 +95,7 @@ int run_view_command(const ViewCliOptions& o) {
     vp.draw.colors = viz::parse_color_mode(o.colors);
     vp.view = viz::parse_view_kind(o.view);
     vp.screenshot = o.screenshot;
+    vp.screenshot_bits = o.screenshot_bits;
     vp.export_dir = o.export_dir;
     vp.max_seconds = o.seconds;
     vp.title = "objrecon view: " + o.input;
@@ -125,7 +126,7 @@ int run_view_command(const ViewCliOptions& o) {
     std::fprintf(stderr,
                  "objrecon view: viewer %.1f FPS (%zu frames in %.1f s); pipeline %zu frames (%.1f ms compute "
                  "each), %zu shown, %zu dropped by the viewer%s%s\n",
-                 st.fps, st.frames_drawn, st.seconds, res.frames, res.frames ? res.compute_ms / res.frames : 0.0,
+                 st.fps, st.frames_drawn, st.seconds, res.frames, res.frames ? res.compute_ms / static_cast<double>(res.frames) : 0.0,
                  st.scenes_shown, st.scenes_dropped, st.screenshot_written ? ", screenshot " : "",
                  st.screenshot_written ? o.screenshot.c_str() : "");
     if (!res.error.empty()) {

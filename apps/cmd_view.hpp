@@ -16,6 +16,7 @@ struct ViewCliOptions {
   std::string view = "orbit";      ///< front|top|orbit (V cycles them).
   std::string size = "1600x900";   ///< Window WxH.
   std::string screenshot;          ///< Write one screenshot here once frames are shown.
+  int screenshot_bits = 8;         ///< Colour bits per channel of that PNG.
   std::string export_dir = "objrecon-export";  ///< Key E writes per-object PLY here.
   double seconds = 0;              ///< Close after this long (0 = when the window is closed).
   bool loop = false;               ///< Replay the recording from the start at its end.

@@ -4,7 +4,10 @@
 #include <thread>
 
 #include "cmd_eval.hpp"
+#include "cmd_record.hpp"
+#include "cmd_render.hpp"
 #include "cmd_run.hpp"
+#include "cmd_view.hpp"
 
 int main(int argc, char** argv) {
   using namespace objrecon;
@@ -56,6 +59,44 @@ int main(int argc, char** argv) {
   e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
   e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
 
+  app::RenderCliOptions rd;
+  auto* rn = app.add_subcommand("render", "Headless (OSMesa) picture of one frame of a reconstruction");
+  rn->add_option("--input", rd.input, "The recording that was reconstructed")->required();
+  rn->add_option("--recon", rd.recon, "Output folder of `objrecon run`")->required();
+  rn->add_option("--out", rd.out, "PNG to write")->required();
+  rn->add_option("--view", rd.view, "front|top|orbit")->capture_default_str();
+  rn->add_option("--frame", rd.frame, "Frame position in the recording, 0-based")->capture_default_str();
+  rn->add_option("--colors", rd.colors, "true|instance")->capture_default_str();
+  rn->add_option("--size", rd.size, "WxH of the picture (image left, 3D view right)")->capture_default_str();
+  rn->add_option("--bits", rd.bits, "Colour bits per channel in the PNG (5 = small docs images)")->capture_default_str();
+  rn->add_option("--format", rd.format, "auto|ycbv|tum|folder")->capture_default_str();
+  rn->add_option("--depth-scale", rd.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
+
+  app::ViewCliOptions vw;
+  auto* vi = app.add_subcommand("view", "Interactive viewer; the pipeline runs beside it");
+  vi->add_option("--input", vw.input, "Recording, live (Kinect v1) or fake:PATH (30 Hz replay)")->required();
+  vi->add_option("--format", vw.format, "auto|ycbv|tum|folder")->capture_default_str();
+  vi->add_option("--segmenter", vw.segmenter, "geometric|ground-truth")->capture_default_str();
+  vi->add_option("--view", vw.view, "front|top|orbit")->capture_default_str();
+  vi->add_option("--colors", vw.colors, "true|instance")->capture_default_str();
+  vi->add_option("--size", vw.size, "Window WxH")->capture_default_str();
+  vi->add_option("--screenshot", vw.screenshot, "Write a screenshot of the window here once frames show");
+  vi->add_option("--screenshot-bits", vw.screenshot_bits, "Colour bits per channel of the screenshot")
+      ->capture_default_str();
+  vi->add_option("--export-dir", vw.export_dir, "Key E writes per-object PLY here")->capture_default_str();
+  vi->add_option("--seconds", vw.seconds, "Close after this long (0 = when closed)")->capture_default_str();
+  vi->add_flag("--loop", vw.loop, "Replay the recording from the start at its end");
+  vi->add_option("--threads", vw.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
+  vi->add_option("--depth-scale", vw.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
+
+  app::RecordCliOptions rc;
+  auto* re = app.add_subcommand("record", "Record a live camera (or any recording) into the plain-folder format");
+  re->add_option("--input", rc.input, "live (Kinect v1), fake:PATH or a recording")->required();
+  re->add_option("--out", rc.out, "Folder: color/, depth/ (16-bit mm), intrinsics.json")->required();
+  re->add_option("--max-frames", rc.max_frames, "Stop after N frames (0 = until the source ends)")->capture_default_str();
+  re->add_option("--format", rc.format, "auto|ycbv|tum|folder")->capture_default_str();
+  re->add_option("--depth-scale", rc.depth_scale, "Plain folder input: depth value / scale = metres")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -73,5 +114,8 @@ int main(int argc, char** argv) {
     return app::run_command(run);
   }
   if (e->parsed()) return app::run_eval_command(ev);
+  if (rn->parsed()) return app::run_render_command(rd);
+  if (vi->parsed()) return app::run_view_command(vw);
+  if (re->parsed()) return app::run_record_command(rc);
   return 1;
 }

@@ -139,6 +139,16 @@ Rgb8 instance_color(std::uint16_t id) {
   return id == 0 ? Rgb8{128, 128, 128} : kPalette[(id - 1) % 16];
 }
 
+ColorImage posterize(const ColorImage& image, int bits) {
+  if (bits < 1 || bits > 8) throw std::invalid_argument("posterize: bits must be within [1, 8]");
+  if (bits == 8) return image;
+  const int shift = 8 - bits;
+  auto q = [shift](std::uint8_t v) { return static_cast<std::uint8_t>(((v >> shift) << shift) | (1 << (shift - 1))); };
+  ColorImage out = image;
+  for (auto& p : out.data) p = Rgb8{q(p.r), q(p.g), q(p.b)};
+  return out;
+}
+
 Layout layout_for(const VizScene& scene, bool show_image, int width, int height) {
   Layout l;
   l.height = height;

@@ -125,6 +125,7 @@ std::string safe(const std::string& s) {
 
 void ViewerParams::validate() const {
   if (width < 64 || height < 64) throw std::invalid_argument("viewer: window must be at least 64x64");
+  if (screenshot_bits < 1 || screenshot_bits > 8) throw std::invalid_argument("viewer: screenshot_bits must be in [1, 8]");
   if (!(max_seconds >= 0)) throw std::invalid_argument("viewer: max_seconds must be >= 0");
 }
 
@@ -221,7 +222,7 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
                            stats.scenes_shown > 0 && stats.frames_drawn >= params.screenshot_after;
     if (auto_shot || st.screenshot_now) {
       const auto path = params.screenshot.empty() ? std::filesystem::path("objrecon-screenshot.png") : params.screenshot;
-      io::write_color_png(path, read_back(gl, w, h));
+      io::write_color_png(path, posterize(read_back(gl, w, h), params.screenshot_bits));
       stats.screenshot_written = true;
       message = "SCREENSHOT " + path.string();
       st.screenshot_now = false;

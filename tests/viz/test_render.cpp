@@ -88,6 +88,17 @@ TEST(VizFont, GlyphsHaveTheirPixels) {
   EXPECT_EQ(text_width("AB", 2), 22);
 }
 
+TEST(VizPosterize, KeepsTheTopBitsAtTheirMidpoint) {
+  ColorImage img(2, 1);
+  img.at(0, 0) = Rgb8{0, 255, 100};
+  img.at(1, 0) = Rgb8{15, 16, 31};
+  const ColorImage q = posterize(img, 4);
+  EXPECT_EQ(q.at(0, 0), (Rgb8{8, 248, 104}));
+  EXPECT_EQ(q.at(1, 0), (Rgb8{8, 24, 24}));
+  EXPECT_EQ(posterize(img, 8).data, img.data);
+  EXPECT_THROW((void)posterize(img, 0), std::invalid_argument);
+}
+
 TEST(VizOffscreen, FrontViewPutsEachCubeWhereTheCameraSeesIt) {
   if (!offscreen_available()) GTEST_SKIP() << "built without OSMesa";
   VizScene s = cubes_scene();

@@ -47,6 +47,10 @@ struct Layout {
 };
 [[nodiscard]] Layout layout_for(const VizScene& scene, bool show_image, int width, int height);
 
+/// Keeps the top `bits` bits of each channel (1..8; 8 = unchanged; throws otherwise), the
+/// dropped ones set to their midpoint. Makes documentation PNGs several times smaller.
+[[nodiscard]] ColorImage posterize(const ColorImage& image, int bits);
+
 class Renderer {
  public:
   explicit Renderer(const GlApi& gl);  ///< Compiles the shaders; throws std::runtime_error.

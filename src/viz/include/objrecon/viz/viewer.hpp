@@ -42,6 +42,7 @@ struct ViewerParams {
   /// Write a screenshot here after `screenshot_after` frames with a scene (empty = never).
   std::filesystem::path screenshot;
   std::size_t screenshot_after = 30;
+  int screenshot_bits = 8;  ///< Colour bits per channel of the screenshot PNG (see posterize).
   /// Close after this long (0 = when the user closes the window), seconds.
   double max_seconds = 0;
   bool vsync = false;  ///< Off: draw as fast as possible (the FPS in the overlay is then the ceiling).
