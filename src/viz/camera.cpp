@@ -69,7 +69,8 @@ Eigen::Matrix4f look_at(const Eigen::Vector3f& eye, const Eigen::Vector3f& targe
   return m;
 }
 
-OrbitCamera camera_for(ViewKind kind, const VizScene& scene) {
+OrbitCamera camera_for(ViewKind kind, const VizScene& scene, float aspect) {
+  if (!(aspect > 0) || !std::isfinite(aspect)) throw std::invalid_argument("camera_for: aspect must be > 0");
   std::vector<Eigen::Vector3f> pts;
   for (const auto& o : scene.objects)
     for (const auto& p : o.kept) pts.push_back(to_world(p.p));
@@ -90,7 +91,9 @@ OrbitCamera camera_for(ViewKind kind, const VizScene& scene) {
   const auto q = static_cast<std::ptrdiff_t>((a.size() - 1) * 95 / 100);
   std::nth_element(a.begin(), a.begin() + q, a.end());
   const float r = std::max(a[static_cast<std::size_t>(q)], 0.05f);
-  const float fit = 1.15f * r / std::sin(rad(c.fov_y_deg) / 2);
+  const float half_y = rad(c.fov_y_deg) / 2;
+  const float half = std::min(half_y, std::atan(std::tan(half_y) * aspect));
+  const float fit = 1.15f * r / std::sin(half);
   switch (kind) {
     case ViewKind::Front:  // The sensor's own viewpoint: eye at the origin.
       c.distance = c.target.norm();

@@ -1,5 +1,6 @@
 #include "objrecon/viz/viewer.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -126,6 +127,7 @@ std::string safe(const std::string& s) {
 void ViewerParams::validate() const {
   if (width < 64 || height < 64) throw std::invalid_argument("viewer: window must be at least 64x64");
   if (screenshot_bits < 1 || screenshot_bits > 8) throw std::invalid_argument("viewer: screenshot_bits must be in [1, 8]");
+  if (!(screenshot_after_s >= 0)) throw std::invalid_argument("viewer: screenshot_after_s must be >= 0");
   if (!(max_seconds >= 0)) throw std::invalid_argument("viewer: max_seconds must be >= 0");
 }
 
@@ -187,7 +189,11 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
       st.have_scene = true;
     }
     if (st.reset_camera && st.have_scene) {
-      st.draw.camera = camera_for(st.view, current.scene);
+      int fw = 0, fh = 0;
+      glfwGetFramebufferSize(win, &fw, &fh);
+      const Layout lay = layout_for(current.scene, st.draw.show_image, std::max(fw, 2), std::max(fh, 1));
+      st.draw.camera = camera_for(st.view, current.scene,
+                                  static_cast<float>(lay.view_w) / static_cast<float>(std::max(fh, 1)));
       st.reset_camera = false;
     }
     if (st.export_now && st.have_scene) {
@@ -219,7 +225,8 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
     ++stats.frames_drawn;
     ++fps_frames;
     const bool auto_shot = !params.screenshot.empty() && !stats.screenshot_written &&
-                           stats.scenes_shown > 0 && stats.frames_drawn >= params.screenshot_after;
+                           stats.scenes_shown > 0 &&
+                           std::chrono::duration<double>(Clock::now() - t0).count() >= params.screenshot_after_s;
     if (auto_shot || st.screenshot_now) {
       const auto path = params.screenshot.empty() ? std::filesystem::path("objrecon-screenshot.png") : params.screenshot;
       io::write_color_png(path, posterize(read_back(gl, w, h), params.screenshot_bits));

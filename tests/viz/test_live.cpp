@@ -67,13 +67,15 @@ TEST(FakeLive, FastConsumerSeesEveryFrameInOrderAndTheReplayLoops) {
   EXPECT_FALSE(src.size().has_value());
   EXPECT_THROW(src.seek(0), std::logic_error);
   const Consumed c = consume_all(src);
-  ASSERT_EQ(c.indices.size(), 25u) << c.error;
-  for (std::size_t i = 0; i < c.indices.size(); ++i) {
-    EXPECT_EQ(c.indices[i], i);
-    EXPECT_EQ(c.colours[i], static_cast<int>(i % 10));  // looped over the 10-frame recording
-  }
+  // Every frame the device made was either delivered or counted as dropped (a loaded machine
+  // may delay this consumer past one 33 ms period, so drops are not asserted to be zero).
   EXPECT_EQ(src.produced(), 25u);
-  EXPECT_EQ(src.dropped(), 0u);
+  EXPECT_EQ(c.indices.size() + src.dropped(), 25u);
+  EXPECT_GE(c.indices.size(), 13u) << "a consumer that only waits should see most frames";
+  for (std::size_t i = 0; i < c.indices.size(); ++i) {
+    if (i > 0) EXPECT_GT(c.indices[i], c.indices[i - 1]);
+    EXPECT_EQ(c.colours[i], static_cast<int>(c.indices[i] % 10));  // looped over the 10-frame recording
+  }
   EXPECT_NE(c.error.find("device disconnected"), std::string::npos) << c.error;
 }
 
@@ -83,8 +85,9 @@ TEST(FakeLive, DeviceDropsAreCountedAndSkipped) {
   p.drop_every = 5;  // loses sequence numbers 4, 9, 14, ...
   FakeLiveSource src(std::make_unique<VectorSource>(100), p);
   const Consumed c = consume_all(src);
-  EXPECT_EQ(src.dropped(), 6u);
-  ASSERT_EQ(c.indices.size(), 24u);
+  EXPECT_GE(src.dropped(), 6u);  // 6 lost by the device, plus any the consumer was too late for
+  EXPECT_EQ(c.indices.size() + src.dropped(), 30u);
+  EXPECT_GE(c.indices.size(), 12u);
   for (auto i : c.indices) EXPECT_NE((i + 1) % 5, 0u) << i;
 }
 

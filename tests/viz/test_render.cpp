@@ -10,10 +10,14 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/image_io.hpp"
 #include "objrecon/viz/camera.hpp"
 #include "objrecon/viz/font.hpp"
 #include "objrecon/viz/offscreen.hpp"
+#ifdef OBJRECON_VIZ_HAVE_GLFW
+#include "objrecon/viz/viewer.hpp"
+#endif
 
 namespace objrecon::viz {
 namespace {
@@ -150,6 +154,21 @@ TEST(VizOffscreen, GoldenImage) {
   for (const auto& p : img.data) lit += (p.r > 100 || p.g > 100 || p.b > 100) ? 1 : 0;
   EXPECT_GT(lit, img.size() / 10);
 }
+
+#ifdef OBJRECON_VIZ_HAVE_GLFW
+TEST(VizExport, WritesOnePlyPerObjectWithItsPoints) {
+  const auto dir = std::filesystem::temp_directory_path() / "objrecon_test_viz_export";
+  std::filesystem::remove_all(dir);
+  const VizScene s = cubes_scene();
+  EXPECT_EQ(export_objects(s, dir), 3u);
+  for (const auto& o : s.objects) {
+    const auto pts = io::read_ply(dir / ("cubes-" + std::to_string(o.id) + "-" + o.label + ".ply"));
+    ASSERT_EQ(pts.size(), o.kept.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(pts[i].p, o.kept[i].p);
+  }
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace objrecon::viz

@@ -38,7 +38,8 @@ struct OrbitCamera {
                                       const Eigen::Vector3f& up);
 
 /// The camera that frames every kept point of `scene` from the given side. Front uses the
-/// sensor's vertical field of view when the intrinsics are known. An empty scene looks at 1 m.
-[[nodiscard]] OrbitCamera camera_for(ViewKind kind, const VizScene& scene);
+/// sensor's vertical field of view when the intrinsics are known. `aspect` (width / height of
+/// the view, > 0) narrows the fit for tall views. An empty scene looks at 1 m.
+[[nodiscard]] OrbitCamera camera_for(ViewKind kind, const VizScene& scene, float aspect = 4.0f / 3.0f);
 
 }  // namespace objrecon::viz

@@ -39,9 +39,9 @@ struct ViewerParams {
   int width = 1600, height = 900;  ///< Window size, px.
   std::string title = "objrecon";
   std::filesystem::path export_dir = "objrecon-export";  ///< Key E writes here.
-  /// Write a screenshot here after `screenshot_after` frames with a scene (empty = never).
+  /// Write a screenshot here once a scene is shown and `screenshot_after_s` passed (empty = never).
   std::filesystem::path screenshot;
-  std::size_t screenshot_after = 30;
+  double screenshot_after_s = 3.0;
   int screenshot_bits = 8;  ///< Colour bits per channel of the screenshot PNG (see posterize).
   /// Close after this long (0 = when the user closes the window), seconds.
   double max_seconds = 0;
