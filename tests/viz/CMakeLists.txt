@@ -5,3 +5,9 @@ objrecon_add_test(test_viz_live SOURCES test_live.cpp LIBS objrecon::viz objreco
 objrecon_add_test(test_viz_record SOURCES test_record.cpp ${PROJECT_SOURCE_DIR}/apps/cmd_record.cpp
                   LIBS objrecon::io_live)
 target_include_directories(test_viz_record PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+# The real window under Xvfb (skipped without xvfb-run).
+if(TARGET objrecon)
+  add_test(NAME viz_view_xvfb_smoke
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/view_smoke.sh $<TARGET_FILE:objrecon> ${PROJECT_SOURCE_DIR}/../shared/data)
+  set_tests_properties(viz_view_xvfb_smoke PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

@@ -73,7 +73,9 @@ TEST(FakeLive, FastConsumerSeesEveryFrameInOrderAndTheReplayLoops) {
   EXPECT_EQ(c.indices.size() + src.dropped(), 25u);
   EXPECT_GE(c.indices.size(), 13u) << "a consumer that only waits should see most frames";
   for (std::size_t i = 0; i < c.indices.size(); ++i) {
-    if (i > 0) EXPECT_GT(c.indices[i], c.indices[i - 1]);
+    if (i > 0) {
+      EXPECT_GT(c.indices[i], c.indices[i - 1]);
+    }
     EXPECT_EQ(c.colours[i], static_cast<int>(c.indices[i] % 10));  // looped over the 10-frame recording
   }
   EXPECT_NE(c.error.find("device disconnected"), std::string::npos) << c.error;
