@@ -49,6 +49,7 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   if (nl < 2) return;
   const std::size_t n = c.size();
   const int w = c.width;
+  const float jump = p.cloud.depth_jump_at_1m;
   // Perimeter and table contact of each component; only components (almost) off the table can
   // be a container's inside.
   std::vector<std::size_t> plane_contact(nl, 0), perimeter(nl, 0);
@@ -62,7 +63,10 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
       for (int q = 0; q < 4; ++q) {
         if (!ok[q] || labels.id[nbs[q]] == b) continue;
         ++perimeter[static_cast<std::size_t>(b)];
-        if (cls[nbs[q]] == CellClass::Plane) ++plane_contact[static_cast<std::size_t>(b)];
+        // Resting on the table: a table neighbour at the same depth (not seen behind B).
+        if (cls[nbs[q]] == CellClass::Plane && depth_continuous(c.points[i].z(), c.points[nbs[q]].z(), jump)) {
+          ++plane_contact[static_cast<std::size_t>(b)];
+        }
       }
     }
   }
@@ -106,7 +110,6 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
     front.swap(next);
   }
   std::unordered_map<std::uint64_t, std::pair<std::size_t, std::size_t>> contact;  // (count, B behind A)
-  const float jump = p.cloud.depth_jump_at_1m;
   for (std::size_t i = 0; i < n; ++i) {
     const int b = owner[i];
     if (b < 0) continue;

@@ -83,9 +83,10 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
                    const GeometricParams& p, GridLabels& labels);
 /// Drops components that are too small or not supported by the plane; renumbers the rest.
 void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels);
-/// Merges a component B into a component A when B touches (almost) no plane cell, A is B's main
-/// neighbour (also across up to 4 cells without depth or component), and A lies in front of B
-/// along their border: the inside of a cup seen over its rim, a surface seen through a gap.
+/// Merges a container's inside B into its outside A: B rests on no table cell (at most
+/// cavity_max_plane_contact of its perimeter touches the table at B's depth), A is B's main
+/// neighbour (also across up to 4 cells without depth or component) and lies in front of B along
+/// their border, the tops are level (cavity_rim_tol) and B's top is as wide (cavity_min_rim_ratio).
 void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
                     const GeometricParams& p, GridLabels& labels);
 /// Colour watershed into the cells without depth (up to invalid_reach steps): each is claimed by

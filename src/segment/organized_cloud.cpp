@@ -113,31 +113,46 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
       }
     }
   });
-  // Edge-preserving 3x3 mean of inverse depth (exact on planes, where 1/z is affine in u, v).
+  // Edge-preserving 3x3 mean of inverse depth (exact on planes, where 1/z is affine in u, v):
+  // the taps within the depth jump of the centre. A missing tap (0) never qualifies, since
+  // 1/z > jump for any depth in range.
+  auto smooth_cell = [&](int U, int V, const float* r0p, const float* r1p, const float* r2p, int ul, int ur) {
+    const std::size_t i = static_cast<std::size_t>(V) * cw + U;
+    const float w = inv[i];
+    float sum = 0.0f, m = 0.0f;
+    for (const float* row : {r0p, r1p, r2p}) {
+      if (!row) continue;
+      for (int uu : {ul, U, ur}) {
+        const float q = row[uu];
+        const float ok = std::abs(q - w) <= jump ? 1.0f : 0.0f;
+        sum += ok * q;
+        m += ok;
+      }
+    }
+    inv_s[i] = sum / m;
+    sp[i] = c.points[i] * (w * m / sum);  // Same ray, smoothed depth.
+  };
   detail::parallel_rows(ch, threads, [&](int b, int e) {
     for (int V = b; V < e; ++V) {
-      const float* rows[3];
-      for (int k = 0; k < 3; ++k) rows[k] = &inv[static_cast<std::size_t>(std::clamp(V - 1 + k, 0, ch - 1)) * cw];
-      const bool row_ok[3] = {V > 0, true, V + 1 < ch};
+      const float* r1p = &inv[static_cast<std::size_t>(V) * cw];
+      const float* r0p = V > 0 ? r1p - cw : nullptr;
+      const float* r2p = V + 1 < ch ? r1p + cw : nullptr;
       for (int U = 0; U < cw; ++U) {
-        const std::size_t i = static_cast<std::size_t>(V) * cw + U;
-        const float w = inv[i];
-        if (w == 0.0f) continue;
-        const int ul = std::max(0, U - 1), ur = std::min(cw - 1, U + 1);
-        float sum = 0.0f;
-        float m = 0.0f;
-        for (int k = 0; k < 3; ++k) {
-          if (!row_ok[k]) continue;
-          for (int uu : {ul, U, ur}) {
-            const float q = rows[k][uu];
-            const float ok = (q != 0.0f && std::abs(q - w) <= jump) ? 1.0f : 0.0f;
-            sum += ok * q;
-            m += ok;
-          }
+        if (r1p[U] == 0.0f) continue;
+        if (U == 0 || U + 1 == cw || !r0p || !r2p) {
+          smooth_cell(U, V, r0p, r1p, r2p, std::max(0, U - 1), std::min(cw - 1, U + 1));
+          continue;
         }
-        // Duplicate taps at the left/right grid border only re-weight the mean slightly.
+        const float w = r1p[U];
+        float sum = 0.0f, m = 0.0f;
+        for (const float q : {r0p[U - 1], r0p[U], r0p[U + 1], r1p[U - 1], w, r1p[U + 1], r2p[U - 1], r2p[U], r2p[U + 1]}) {
+          const float ok = std::abs(q - w) <= jump ? 1.0f : 0.0f;
+          sum += ok * q;
+          m += ok;
+        }
+        const std::size_t i = static_cast<std::size_t>(V) * cw + U;
         inv_s[i] = sum / m;
-        sp[i] = c.points[i] * (w * m / sum);  // Same ray, smoothed depth.
+        sp[i] = c.points[i] * (w * m / sum);
       }
     }
   });

@@ -180,15 +180,16 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   // Final inliers over all cells.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double ss = 0.0;
+  const auto tol_a = static_cast<float>(p.dist_tol_abs), tol_q = static_cast<float>(p.dist_tol_quad);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!usable(i)) continue;
-    const Sample s = sample(i);
-    if (!inlier(pl, s, cos_tol)) continue;
+    const Eigen::Vector3f& x = c.points[i];
+    const float e = pl.n.dot(x) + pl.d;
+    if (std::abs(e) > tol_a + tol_q * x.z() * x.z() || std::abs(pl.n.dot(c.normals[i])) < cos_tol) continue;
     fit.inliers[i] = 1;
     ++fit.inlier_count;
-    const double e = pl.n.dot(s.x) + pl.d;
-    mean += s.x.cast<double>();
-    ss += e * e;
+    mean += x.cast<double>();
+    ss += static_cast<double>(e) * e;
   }
   if (fit.inlier_count < 3 ||
       static_cast<double>(fit.inlier_count) < p.min_inlier_fraction * static_cast<double>(ncand)) {

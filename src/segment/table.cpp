@@ -8,47 +8,48 @@ namespace objrecon::segment::detail {
 
 namespace {
 
-// Mean of `value` over the cells with use = 1 in a (2r+1)^2 window (separable running sums);
-// `fallback` where the window holds none.
+// Mean of `value` over the cells with use = 1 in a (2r+1)^2 window (separable box sums of the
+// weighted values and of the weights); `fallback` where the window holds none.
 std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const std::vector<std::uint8_t>& use,
                             int r, float fallback) {
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  std::vector<float> hs(n), hn(n);
+  const auto W = static_cast<std::size_t>(w);
+  const std::size_t n = W * static_cast<std::size_t>(h);
+  // Row prefix sums (one extra column), then the horizontal window sums.
+  std::vector<float> hs(n), hn(n), ps(W + 1), pn(W + 1);
   for (int v = 0; v < h; ++v) {
-    const std::size_t row = static_cast<std::size_t>(v) * w;
-    float s = 0.0f, m = 0.0f;
-    // Running window [u - r, u + r] along the row.
-    for (int u = -r; u < w; ++u) {
-      const int in = u + r, out = u - r - 1;
-      if (in < w && use[row + in]) {
-        s += value[row + in];
-        m += 1.0f;
-      }
-      if (out >= 0 && use[row + out]) {
-        s -= value[row + out];
-        m -= 1.0f;
-      }
-      if (u >= 0) {
-        hs[row + u] = s;
-        hn[row + u] = m;
-      }
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    ps[0] = pn[0] = 0.0f;
+    for (std::size_t u = 0; u < W; ++u) {
+      const float k = use[row + u] ? 1.0f : 0.0f;
+      ps[u + 1] = ps[u] + k * value[row + u];
+      pn[u + 1] = pn[u] + k;
+    }
+    for (int u = 0; u < w; ++u) {
+      const auto lo = static_cast<std::size_t>(std::max(0, u - r)), hi = static_cast<std::size_t>(std::min(w, u + r + 1));
+      hs[row + static_cast<std::size_t>(u)] = ps[hi] - ps[lo];
+      hn[row + static_cast<std::size_t>(u)] = pn[hi] - pn[lo];
     }
   }
-  std::vector<float> out(n, fallback);
-  std::vector<float> s(static_cast<std::size_t>(w), 0.0f), m(static_cast<std::size_t>(w), 0.0f);
-  for (int v = -r; v < h; ++v) {
-    const int in = v + r, gone = v - r - 1;
-    for (int u = 0; u < w; ++u) {
-      const auto uu = static_cast<std::size_t>(u);
-      if (in < h) {
-        s[uu] += hs[static_cast<std::size_t>(in) * w + uu];
-        m[uu] += hn[static_cast<std::size_t>(in) * w + uu];
+  // Vertical window sums, running down each column.
+  std::vector<float> out(n, fallback), s(W, 0.0f), m(W, 0.0f);
+  for (int v = 0; v < std::min(r, h); ++v) {
+    for (std::size_t u = 0; u < W; ++u) {
+      s[u] += hs[static_cast<std::size_t>(v) * W + u];
+      m[u] += hn[static_cast<std::size_t>(v) * W + u];
+    }
+  }
+  for (int v = 0; v < h; ++v) {
+    const int add = v + r, sub = v - r - 1;
+    for (std::size_t u = 0; u < W; ++u) {
+      if (add < h) {
+        s[u] += hs[static_cast<std::size_t>(add) * W + u];
+        m[u] += hn[static_cast<std::size_t>(add) * W + u];
       }
-      if (gone >= 0) {
-        s[uu] -= hs[static_cast<std::size_t>(gone) * w + uu];
-        m[uu] -= hn[static_cast<std::size_t>(gone) * w + uu];
+      if (sub >= 0) {
+        s[u] -= hs[static_cast<std::size_t>(sub) * W + u];
+        m[u] -= hn[static_cast<std::size_t>(sub) * W + u];
       }
-      if (v >= 0 && m[uu] > 0.5f) out[static_cast<std::size_t>(v) * w + uu] = s[uu] / m[uu];
+      if (m[u] > 0.5f) out[static_cast<std::size_t>(v) * W + u] = s[u] / m[u];
     }
   }
   return out;

@@ -51,8 +51,9 @@ SceneScore score_scene(const std::string& scene) {
   return s;
 }
 
-// Measured with the default parameters (see the segment report): 0000 0.908, 0001 0.890,
-// 0002 0.761. The bounds sit slightly below.
+// Measured with the default parameters (see the segment report): 0000 0.923, 0001 0.890,
+// 0002 0.761. The bounds sit slightly below. Scene 0000 needs the container-inside merge (the
+// mug seen over its rim), 0002 the crease and colour cues (banana and gelatin on the block).
 void check(const std::string& scene, double min_iou) {
   const SceneScore s = score_scene(scene);
   EXPECT_EQ(s.frames, 20u);
@@ -64,12 +65,12 @@ void check(const std::string& scene, double min_iou) {
 
 TEST(GeometricSegmenterYcbv, Scene0000MugGelatinBrick) {
   OBJRECON_REQUIRE_DATA("ycbv/0000");
-  check("0000", 0.88);
+  check("0000", 0.90);
 }
 
 TEST(GeometricSegmenterYcbv, Scene0001CanBoxesMustard) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
-  check("0001", 0.86);
+  check("0001", 0.87);
 }
 
 TEST(GeometricSegmenterYcbv, Scene0002StackedAndTouching) {

@@ -49,8 +49,9 @@ struct GeometricParams {
   int min_seed_cells = 4;  ///< Smaller seed regions are flooded by their neighbours.
 
   // Container insides. A component B joins its main neighbour A when A occludes B along their
-  // border, B touches the plane along at most cavity_max_plane_contact of its perimeter, and the
-  // tops of A and B are level within cavity_rim_tol (metres) and B's top is at least
+  // border, B rests on the table (touches it at its own depth) along at most
+  // cavity_max_plane_contact of its perimeter, the tops of A and B are level within
+  // cavity_rim_tol (metres) and B's top is at least
   // cavity_min_rim_ratio as wide (across the view) as A's: the far rim of a cup or bowl, seen whole
   // while the near rim is foreshortened or partly lost.
   double cavity_max_plane_contact = 0.02;
