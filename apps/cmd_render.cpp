@@ -39,7 +39,7 @@ int run_render_command(const RenderCliOptions& o) {
     const auto frame = source->next();
     if (!frame) throw std::out_of_range(o.input + ": no frame " + std::to_string(o.frame));
     const viz::VizScene scene = viz::load_recon_frame(o.recon, *frame);
-    const viz::Layout lay = viz::layout_for(scene, d.show_image, w, h);
+    const viz::Layout lay = viz::layout_for(scene.image.width, scene.image.height, d.show_image, w, h);
     d.camera = viz::camera_for(view, scene, static_cast<float>(lay.view_w) / static_cast<float>(h));
     d.overlay = {"FRAME " + scene.frame_id, std::to_string(scene.objects.size()) + " OBJECTS  " +
                                                 std::to_string(scene.point_count()) + " POINTS",

@@ -149,16 +149,15 @@ ColorImage posterize(const ColorImage& image, int bits) {
   return out;
 }
 
-Layout layout_for(const VizScene& scene, bool show_image, int width, int height) {
+Layout layout_for(int image_width, int image_height, bool show_image, int width, int height) {
   Layout l;
   l.height = height;
   l.view_w = width;
-  if (!show_image || scene.image.empty() || width < 2) return l;
+  if (!show_image || image_width <= 0 || image_height <= 0 || width < 2) return l;
   const int half = width / 2;
-  const double s = std::min(static_cast<double>(half) / scene.image.width,
-                            static_cast<double>(height) / scene.image.height);
-  l.image_w = std::max(1, static_cast<int>(std::lround(scene.image.width * s)));
-  l.image_h = std::max(1, static_cast<int>(std::lround(scene.image.height * s)));
+  const double s = std::min(static_cast<double>(half) / image_width, static_cast<double>(height) / image_height);
+  l.image_w = std::max(1, static_cast<int>(std::lround(image_width * s)));
+  l.image_h = std::max(1, static_cast<int>(std::lround(image_height * s)));
   l.image_x = (half - l.image_w) / 2;
   l.image_y = (height - l.image_h) / 2;
   l.view_x = half;
@@ -241,26 +240,17 @@ void Renderer::set_scene(const VizScene& scene) {
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
   }
   // Keep what the 2D pass needs; the points live on the GPU now.
-  scene_.frame_id = scene.frame_id;
-  scene_.intrinsics = scene.intrinsics;
-  scene_.image = ColorImage();
-  scene_.image.width = scene.image.width;
-  scene_.image.height = scene.image.height;
-  scene_.objects.clear();
-  for (const auto& o : scene.objects) {
-    VizObject l;
-    l.id = o.id;
-    l.label = o.label;
-    l.centroid = o.centroid;
-    l.kept.resize(o.kept.empty() ? 0 : 1);
-    scene_.objects.push_back(std::move(l));
-  }
+  image_w_ = scene.image.width;
+  image_h_ = scene.image.height;
+  labels_.clear();
+  for (const auto& o : scene.objects)
+    if (!o.kept.empty()) labels_.push_back({o.id, o.label, o.centroid});
 }
 
 void Renderer::draw(const DrawOptions& o, int width, int height) {
   o.validate();
   if (width <= 0 || height <= 0) throw std::invalid_argument("viz: framebuffer size must be positive");
-  const Layout L = layout_for(scene_, o.show_image, width, height);
+  const Layout L = layout_for(image_w_, image_h_, o.show_image, width, height);
   gl_.Viewport(0, 0, width, height);
   gl_.Disable(GL_SCISSOR_TEST);
   gl_.ClearColor(0.0f, 0.0f, 0.0f, 1.0f);
@@ -308,19 +298,18 @@ void Renderer::draw(const DrawOptions& o, int width, int height) {
               static_cast<float>(L.image_y + L.image_h), Rgb8{}, 1.0f, true);
   const int scale = height >= 600 ? 2 : 1;
   if (o.labels) {
-    for (const auto& ob : scene_.objects) {
-      if (ob.kept.empty()) continue;
+    for (const auto& ob : labels_) {
       const Eigen::Vector3f w = to_world(ob.centroid);
       const Eigen::Vector4f c = mvp * Eigen::Vector4f(w.x(), w.y(), w.z(), 1.0f);
       if (c.w() <= 1e-4f) continue;
       const float sx = static_cast<float>(L.view_x) + (c.x() / c.w() + 1) * 0.5f * static_cast<float>(L.view_w);
       const float sy = (1 - c.y() / c.w()) * 0.5f * static_cast<float>(height);
-      const float tw = static_cast<float>(text_width(ob.label, scale)), th = static_cast<float>(text_height(scale));
+      const float tw = static_cast<float>(text_width(ob.text, scale)), th = static_cast<float>(text_height(scale));
       const float x0 = std::round(sx - tw / 2), y0 = std::round(sy - th / 2);
       const float pad = 2.0f * static_cast<float>(scale);
       push_rect(q, x0 - pad - th, y0 - pad, x0 + tw + pad, y0 + th + pad, Rgb8{0, 0, 0}, 0.65f);
       push_rect(q, x0 - th, y0, x0 - pad, y0 + th, instance_color(ob.id), 1.0f);
-      push_text(q, x0, y0, ob.label, scale, Rgb8{255, 255, 255});
+      push_text(q, x0, y0, ob.text, scale, Rgb8{255, 255, 255});
     }
   }
   float y = 6.0f * static_cast<float>(scale);

@@ -191,7 +191,7 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
     if (st.reset_camera && st.have_scene) {
       int fw = 0, fh = 0;
       glfwGetFramebufferSize(win, &fw, &fh);
-      const Layout lay = layout_for(current.scene, st.draw.show_image, std::max(fw, 2), std::max(fh, 1));
+      const Layout lay = layout_for(current.scene.image.width, current.scene.image.height, st.draw.show_image, std::max(fw, 2), std::max(fh, 1));
       st.draw.camera = camera_for(st.view, current.scene,
                                   static_cast<float>(lay.view_w) / static_cast<float>(std::max(fh, 1)));
       st.reset_camera = false;

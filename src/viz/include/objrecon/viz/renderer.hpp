@@ -45,7 +45,8 @@ struct Layout {
   int image_x = 0, image_y = 0, image_w = 0, image_h = 0;  ///< Fitted image; w = 0 if none.
   int view_x = 0, view_w = 0, height = 0;                  ///< 3D view: [view_x, view_x+view_w).
 };
-[[nodiscard]] Layout layout_for(const VizScene& scene, bool show_image, int width, int height);
+/// The image (image_width x image_height; 0 = none) is fitted into the left half when shown.
+[[nodiscard]] Layout layout_for(int image_width, int image_height, bool show_image, int width, int height);
 
 /// Keeps the top `bits` bits of each channel (1..8; 8 = unchanged; throws otherwise), the
 /// dropped ones set to their midpoint. Makes documentation PNGs several times smaller.
@@ -70,7 +71,13 @@ class Renderer {
   const GlApi& gl_;
   unsigned prog3d_ = 0, prog2d_ = 0, vao3d_ = 0, vbo3d_ = 0, vao2d_ = 0, vbo2d_ = 0, tex_ = 0;
   Range raw_, kept_, dropped_;
-  VizScene scene_;  // Image dimensions, labels, centroids.
+  struct Label {
+    std::uint16_t id = 0;
+    std::string text;
+    Eigen::Vector3f centroid;  // Sensor frame.
+  };
+  int image_w_ = 0, image_h_ = 0;  // Of the uploaded image; 0 = none.
+  std::vector<Label> labels_;      // Objects with points.
 };
 
 }  // namespace objrecon::viz
