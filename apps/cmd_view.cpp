@@ -58,6 +58,7 @@ void pipeline_loop(io::FrameSource& src, const segment::InstanceSegmenter& seg, 
       continue;
     }
     if (ctl.steps > 0) --ctl.steps;
+    ctl.set_status("");
     const auto t0 = Clock::now();
     std::optional<Frame> f = src.next();
     if (!f) {
@@ -66,6 +67,7 @@ void pipeline_loop(io::FrameSource& src, const segment::InstanceSegmenter& seg, 
         continue;
       }
       ctl.paused = true;  // End of the recording: keep showing the last frame.
+      ctl.set_status("END OF RECORDING (HOME: FIRST FRAME, LEFT: BACK)");
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       continue;
     }
@@ -112,6 +114,7 @@ int run_view_command(const ViewCliOptions& o) {
         pipeline_loop(*source, *seg, o, box, ctl, res);
       } catch (const std::exception& e) {
         res.error = e.what();
+        ctl.set_status("PIPELINE STOPPED: " + res.error);
       }
     });
     viz::ViewerStats st;

@@ -219,6 +219,7 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
     overlay.push_back(std::string("[1]RAW ") + (L.raw ? "ON" : "OFF") + " [2]VJTR " + (L.vjtr ? "ON" : "OFF") +
                       " [3]BCC " + (L.bcc ? "ON" : "OFF") + " [4]DROPPED " + (L.dropped_red ? "ON" : "OFF"));
     if (!message.empty()) overlay.push_back(message);
+    if (const std::string status = control.status(); !status.empty()) overlay.push_back(status);
     DrawOptions d = st.draw;
     d.overlay = std::move(overlay);
     renderer.draw(d, w, h);

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstddef>
 #include <filesystem>
+#include <mutex>
 #include <string>
 
 #include "objrecon/viz/mailbox.hpp"
@@ -26,6 +27,20 @@ struct PlaybackControl {
   std::atomic<long long> seek{-1};  ///< Frame index to jump to (-1 = none).
   std::atomic<long long> current{0};  ///< Index of the newest frame, set by the pipeline.
   std::atomic<bool> quit{false};    ///< Set by the viewer on close.
+
+  /// A line the pipeline wants shown (e.g. "device disconnected ..."); empty = none.
+  void set_status(std::string s) {
+    std::lock_guard<std::mutex> lk(status_m_);
+    status_ = std::move(s);
+  }
+  [[nodiscard]] std::string status() const {
+    std::lock_guard<std::mutex> lk(status_m_);
+    return status_;
+  }
+
+ private:
+  mutable std::mutex status_m_;
+  std::string status_;
 };
 
 /// A scene as the pipeline hands it over.
