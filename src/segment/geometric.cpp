@@ -146,7 +146,7 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
 }  // namespace
 
 std::vector<Instance> GeometricSegmenter::segment(const Frame& frame) const {
-  return segment_detailed(frame).instances;
+  return std::move(segment_detailed(frame).instances);
 }
 
 GeometricResult GeometricSegmenter::segment_detailed(const Frame& frame) const {

@@ -59,60 +59,70 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
       uniform[i] = hsame[i] && hsame[a] && hsame[b] && g.id[a] == g.id[i] && g.id[b] == g.id[i];
     }
   }
-  // Per-pixel labels, one cell block at a time.
-  Image<int> full(W, H, -1);
-  parallel_rows(ch, p.threads, [&](int b, int e) {
-    for (int cv = b; cv < e; ++cv) {
-      const int v0 = cv * s, v1 = std::min(H, v0 + s);
-      for (int cu = 0; cu < cw; ++cu) {
-        const std::size_t ci = c.index(cu, cv);
-        const int u0 = cu * s, u1 = std::min(W, u0 + s);
-        if (uniform[ci] && g.id[ci] < 0) continue;
-        for (int v = v0; v < v1; ++v) {
-          int* row = &full.data[static_cast<std::size_t>(v) * W];
-          for (int u = u0; u < u1; ++u) row[u] = uniform[ci] ? g.id[ci] : border_label(f, c, table, p, g, u, v, cu, cv);
-        }
-      }
-    }
-  });
-  // A label can only reach one cell beyond its cells: boxes from the grid bound each instance.
+  // Candidate instances: components whose cells could cover min_pixels (a border can add at
+  // most one ring of cells). Their grid boxes, grown by one cell, bound their pixels.
   const auto nl = static_cast<std::size_t>(g.count);
   std::vector<BBox> cell_box(nl, BBox{cw, ch, 0, 0});
+  std::vector<std::size_t> cells(nl, 0);
   for (int v = 0; v < ch; ++v) {
     for (int u = 0; u < cw; ++u) {
       const int l = g.id[c.index(u, v)];
       if (l < 0) continue;
       BBox& bb = cell_box[static_cast<std::size_t>(l)];
       bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
+      ++cells[static_cast<std::size_t>(l)];
     }
   }
+  std::vector<int> slot(nl, -1);
+  std::vector<Instance> cand;
+  const std::size_t cell_px = static_cast<std::size_t>(s) * static_cast<std::size_t>(s);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const BBox& cb = cell_box[l];
+    const auto ring = static_cast<std::size_t>(2 * (cb.width() + cb.height()) + 4);
+    if ((cells[l] + ring) * cell_px < p.min_pixels) continue;
+    slot[l] = static_cast<int>(cand.size());
+    cand.emplace_back();
+    cand.back().mask = MaskImage(W, H, 0);
+  }
+  // Per-pixel labels, one cell block at a time, written into the candidates' masks.
+  parallel_rows(ch, p.threads, [&](int b, int e) {
+    for (int cv = b; cv < e; ++cv) {
+      const int v0 = cv * s, v1 = std::min(H, v0 + s);
+      for (int cu = 0; cu < cw; ++cu) {
+        const std::size_t ci = c.index(cu, cv);
+        if (uniform[ci] && g.id[ci] < 0) continue;
+        const int u0 = cu * s, u1 = std::min(W, u0 + s);
+        for (int v = v0; v < v1; ++v) {
+          for (int u = u0; u < u1; ++u) {
+            const int l = uniform[ci] ? g.id[ci] : border_label(f, c, table, p, g, u, v, cu, cv);
+            if (l < 0 || slot[static_cast<std::size_t>(l)] < 0) continue;
+            cand[static_cast<std::size_t>(slot[static_cast<std::size_t>(l)])].mask.data[static_cast<std::size_t>(v) * W + u] = 1;
+          }
+        }
+      }
+    }
+  });
   std::vector<Instance> kept;
   const double ref = 4.0 * static_cast<double>(p.min_pixels);
   for (std::size_t l = 0; l < nl; ++l) {
+    if (slot[l] < 0) continue;
+    Instance& inst = cand[static_cast<std::size_t>(slot[l])];
     const BBox& cb = cell_box[l];
-    if (cb.empty()) continue;
     const int bu0 = std::max(0, (cb.u0 - 1) * s), bv0 = std::max(0, (cb.v0 - 1) * s);
     const int bu1 = std::min(W, (cb.u1 + 1) * s), bv1 = std::min(H, (cb.v1 + 1) * s);
     std::size_t area = 0, valid = 0;
     BBox bb{W, H, 0, 0};
     for (int v = bv0; v < bv1; ++v) {
-      const int* row = &full.data[static_cast<std::size_t>(v) * W];
+      const std::uint8_t* m = &inst.mask.data[static_cast<std::size_t>(v) * W];
       const float* d = &f.depth.data[static_cast<std::size_t>(v) * W];
       for (int u = bu0; u < bu1; ++u) {
-        if (row[u] != static_cast<int>(l)) continue;
+        if (!m[u]) continue;
         ++area;
         valid += d[u] > 0.0f;
         bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
       }
     }
     if (area < p.min_pixels) continue;
-    Instance inst;
-    inst.mask = MaskImage(W, H, 0);
-    for (int v = bb.v0; v < bb.v1; ++v) {
-      const int* row = &full.data[static_cast<std::size_t>(v) * W];
-      std::uint8_t* m = &inst.mask.data[static_cast<std::size_t>(v) * W];
-      for (int u = bb.u0; u < bb.u1; ++u) m[u] = row[u] == static_cast<int>(l) ? 1 : 0;
-    }
     inst.class_id = 0;
     inst.class_name = "object";
     inst.box = bb;

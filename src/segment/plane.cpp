@@ -122,7 +122,7 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   p.validate();
   PlaneFit fit;
   fit.inliers.assign(c.size(), 0);
-  // Scoring set (an even subsample of the cells with normals) and refit set (every other cell
+  // Scoring set (an even subsample of the cells with normals) and refit set (every third cell
   // in both directions).
   auto usable = [&](std::size_t i) { return c.valid(i) && c.has_normal(i); };
   auto sample = [&](std::size_t i) {
@@ -134,14 +134,14 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   const std::size_t stride = std::max<std::size_t>(1, ncand / p.eval_points);
   std::vector<Sample> eval, sub;
   eval.reserve(ncand / stride + 1);
-  sub.reserve(ncand / 4 + c.width);
+  sub.reserve(ncand / 9 + c.width);
   std::size_t k = 0;
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       const std::size_t i = c.index(u, v);
       if (!usable(i)) continue;
       if (k++ % stride == 0) eval.push_back(sample(i));
-      if (u % 2 == 0 && v % 2 == 0) sub.push_back(sample(i));
+      if (u % 3 == 0 && v % 3 == 0) sub.push_back(sample(i));
     }
   }
   const auto cos_tol = static_cast<float>(std::cos(p.normal_tol_deg * M_PI / 180.0));
