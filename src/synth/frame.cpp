@@ -4,15 +4,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "fast_math.hpp"
 #include "objrecon/core/camera.hpp"
 
 namespace objrecon::synth {
 namespace {
 
-long floor_to_long(double x) {  // std::floor is a library call without SSE4.1
-  const auto i = static_cast<long>(x);
-  return x < static_cast<double>(i) ? i - 1 : i;
-}
+constexpr double kPhase = 0.2713;
+
+using detail::floor_i64;
 
 /// A material with its period inverted, and the camera -> object transform of its object.
 struct Surface {
@@ -30,11 +30,13 @@ Rgb8 texture(const Surface& s, const Eigen::Vector3d& X) {
   switch (m.pattern) {
     case Pattern::Plain:
       break;
+    // The cell boundaries are offset by kPhase periods so that a face lying in a coordinate plane
+    // (the table top at z = 0) never straddles one because of rounding.
     case Pattern::Bands:
-      return (floor_to_long(p.z() * s.inv_period) & 1) ? m.accent : m.base;
+      return (floor_i64(p.z() * s.inv_period + kPhase) & 1) ? m.accent : m.base;
     case Pattern::Checker: {
-      const long k = floor_to_long(p.x() * s.inv_period) + floor_to_long(p.y() * s.inv_period) +
-                     floor_to_long(p.z() * s.inv_period);
+      const std::int64_t k = floor_i64(p.x() * s.inv_period + kPhase) + floor_i64(p.y() * s.inv_period + kPhase) +
+                     floor_i64(p.z() * s.inv_period + kPhase);
       return (k & 1) ? m.accent : m.base;
     }
     case Pattern::Label:
@@ -122,13 +124,12 @@ SynthFrame render_frame(const Scene& scene, std::size_t index, const SensorParam
   RasterParams rp;
   rp.width = scene.width;
   rp.height = scene.height;
-  const RenderResult view = render(objs, scene.K, rp);
+  RenderResult view = render(objs, scene.K, rp);
 
   SynthFrame f;
   f.K = scene.K;
   f.T_cam_world = scene.T_cam_world[index];
   f.color = shade(scene, f.T_cam_world, view, objs);
-  f.depth_gt = view.depth;
   f.label = LabelImage(scene.width, scene.height, 0);
   for (std::size_t k = 0; k < view.owner.size(); ++k) {
     const std::uint16_t id = view.owner.data[k];
@@ -151,6 +152,7 @@ SynthFrame render_frame(const Scene& scene, std::size_t index, const SensorParam
       f.depth = simulate_tof(objs, albedo, scene.K, scene.width, scene.height, sensor.kinect2, rng).registered;
       break;
   }
+  f.depth_gt = std::move(view.depth);
   return f;
 }
 

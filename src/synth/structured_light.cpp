@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -82,7 +83,8 @@ DepthImage simulate_structured_light(const RenderResult& view, const Intrinsics&
   const double lateral = params.lateral_sigma_px * K.fx / params.ir_focal_px;  // colour px
   const MaskImage jitter = near_edges(view.depth, params.edge_jump_m, static_cast<int>(std::ceil(3 * lateral)));
   const double fb = params.ir_focal_px * params.baseline_m;
-  const double cos_max = std::cos(params.max_incidence_deg * kPi / 180);
+  const double cos_max = std::cos(params.max_incidence_deg * kPi / 180), cos2_max = cos_max * cos_max;
+  const double inv_step = params.disparity_step_px > 0 ? 1.0 / params.disparity_step_px : 0.0;
 
   BernoulliSequence dropout(params.dropout, rng);
   DepthImage out(W, H, 0.0f);
@@ -97,13 +99,16 @@ DepthImage simulate_structured_light(const RenderResult& view, const Intrinsics&
       if (z <= 0 || shadow.at(su, sv)) continue;
       const std::uint16_t id = view.owner.at(su, sv);
       if (id < ir_albedo.size() && ir_albedo[id] < params.min_ir_albedo) continue;
-      const Eigen::Vector3d ray = backproject(K, su, sv, 1.0).normalized();
-      const double c = std::abs(view.normal.at(su, sv).cast<double>().dot(ray));
-      if (c < cos_max) continue;
+      const Eigen::Vector3d ray = pixel_ray(K, su, sv);  // |n . ray| / |ray| < cos_max, without the root
+      const double nr = view.normal.at(su, sv).cast<double>().dot(ray);
+      if (nr * nr < cos2_max * ray.squaredNorm()) continue;
       if (dropout.next()) continue;
       double d = fb / z + params.disparity_sigma_px * rng.normal_fast();
-      if (params.disparity_step_px > 0) d = std::round(d / params.disparity_step_px) * params.disparity_step_px;
       if (d <= 0) continue;
+      if (params.disparity_step_px > 0) {  // round to the sub-pixel step (d > 0)
+        d = static_cast<double>(static_cast<std::int64_t>(d * inv_step + 0.5)) * params.disparity_step_px;
+        if (d <= 0) continue;
+      }
       const double zm = fb / d;
       if (zm < params.min_depth_m || zm > params.max_depth_m) continue;
       out.at(u, v) = static_cast<float>(zm);

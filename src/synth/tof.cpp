@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fast_math.hpp"
 #include "objrecon/core/camera.hpp"
 
 namespace objrecon::synth {
@@ -14,8 +15,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Rounds x >= 0 to a multiple of q > 0 (std::round is a library call here).
-double quantise(double x, double q) { return static_cast<double>(static_cast<std::int64_t>(x / q + 0.5)) * q; }
+using detail::ceil_i64;
+using detail::floor_i64;
+using detail::quantise;
 
 void check(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("TofParams: " + what);
@@ -171,7 +173,7 @@ TofResult apply_tof_model(const RenderResult& view, const std::vector<double>& i
       const double rho2 = 0.5 * (du * du + dv * dv);
       zm += p.axial_sigma_m(z, theta, std::sqrt(rho2)) * rng.normal_fast();
       if (zm < p.min_depth_m || zm > p.max_depth_m) continue;
-      if (p.quantum_m > 0) zm = quantise(zm, p.quantum_m);
+      if (p.quantum_m > 0) zm = quantise(zm, p.quantum_m, 1 / p.quantum_m);
       out.tof.at(u + u0, v + v0) = static_cast<float>(zm);
     }
   }
@@ -192,10 +194,11 @@ DepthImage register_tof(const DepthImage& tof, const TofParams& p, const Intrins
       const Eigen::Vector2d q = project(K, Xc);
       const double su = K.fx / p.K.fx * z / Xc.z(), sv = K.fy / p.K.fy * z / Xc.z();  // colour px per depth px
       const double hu = 0.5 * p.footprint_scale * su, hv = 0.5 * p.footprint_scale * sv;
-      const int cu0 = std::max(0, static_cast<int>(std::ceil(q.x() - hu)));
-      const int cu1 = std::min(width - 1, static_cast<int>(std::floor(q.x() + hu)));
-      const int cv0 = std::max(0, static_cast<int>(std::ceil(q.y() - hv)));
-      const int cv1 = std::min(height - 1, static_cast<int>(std::floor(q.y() + hv)));
+      if (!(std::abs(q.x()) < 1e9 && std::abs(q.y()) < 1e9)) continue;
+      const int cu0 = static_cast<int>(std::max<std::int64_t>(0, ceil_i64(q.x() - hu)));
+      const int cu1 = static_cast<int>(std::min<std::int64_t>(width - 1, floor_i64(q.x() + hu)));
+      const int cv0 = static_cast<int>(std::max<std::int64_t>(0, ceil_i64(q.y() - hv)));
+      const int cv1 = static_cast<int>(std::min<std::int64_t>(height - 1, floor_i64(q.y() + hv)));
       if (cu0 > cu1 || cv0 > cv1) continue;
       const double gu = gradient(tof, u, v, 1, 0, p.edge_jump_m) / su, gv = gradient(tof, u, v, 0, 1, p.edge_jump_m) / sv;
       for (int y = cv0; y <= cv1; ++y) {
@@ -209,7 +212,8 @@ DepthImage register_tof(const DepthImage& tof, const TofParams& p, const Intrins
     }
   }
   if (p.quantum_m > 0) {  // the registered image keeps the sensor's quantisation
-    for (float& z : reg.data) z = z > 0 ? static_cast<float>(quantise(z, p.quantum_m)) : 0.0f;
+    const double inv_q = 1 / p.quantum_m;
+    for (float& z : reg.data) z = z > 0 ? static_cast<float>(quantise(z, p.quantum_m, inv_q)) : 0.0f;
   }
   return reg;
 }

@@ -7,3 +7,7 @@ objrecon_add_test(test_synth_scene SOURCES test_synth_scene.cpp LIBS objrecon::s
 objrecon_add_test(test_synth_output SOURCES test_synth_output.cpp LIBS objrecon::synth objrecon::io)
 objrecon_add_test(test_synth_pipeline SOURCES test_synth_pipeline.cpp
                   LIBS objrecon::synth objrecon::pipeline objrecon::segment objrecon::eval objrecon::io)
+# The command layer (apps/cmd_synth.cpp) is compiled into its test directly.
+objrecon_add_test(test_synth_cli SOURCES test_synth_cli.cpp ${PROJECT_SOURCE_DIR}/apps/cmd_synth.cpp
+                  LIBS objrecon::synth objrecon::io)
+target_include_directories(test_synth_cli PRIVATE ${PROJECT_SOURCE_DIR}/apps)

@@ -15,8 +15,8 @@ namespace objrecon::synth {
 /// Procedural texture, evaluated at the surface point in the object frame (metres).
 enum class Pattern : std::uint8_t {
   Plain,    ///< base colour.
-  Bands,    ///< accent where floor(z / period) is odd: hoops, stripes.
-  Checker,  ///< accent where floor(x / p) + floor(y / p) + floor(z / p) is odd.
+  Bands,    ///< accent where floor(z / period + 0.2713) is odd: hoops, stripes.
+  Checker,  ///< accent where the sum of floor(c / period + 0.2713) over x, y, z is odd.
   Label,    ///< accent where label_z0 <= z < label_z1: a printed label band.
 };
 
