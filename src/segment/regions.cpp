@@ -162,15 +162,13 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
       if (static_cast<int>(a) < b) push(static_cast<int>(a), b, e);
     }
   }
+  std::vector<std::size_t> cells(nl, 0);
+  for (int x : labels.id) {
+    if (x >= 0) ++cells[static_cast<std::size_t>(x)];
+  }
   UnionFind uf(nl);
-  while (!heap.empty()) {
-    const Entry top = heap.top();
-    heap.pop();
-    const auto ua = static_cast<std::size_t>(top.a), ub = static_cast<std::size_t>(top.b);
-    if (top.va != version[ua] || top.vb != version[ub]) continue;
-    // Keep the region with more neighbours; fold the other into it.
-    const int keep = adj[ua].size() >= adj[ub].size() ? top.a : top.b;
-    const int gone = keep == top.a ? top.b : top.a;
+  // Folds region `gone` into `keep`, joining their borders.
+  auto fold = [&](int keep, int gone) {
     auto& ak = adj[static_cast<std::size_t>(keep)];
     auto& ag = adj[static_cast<std::size_t>(gone)];
     ak.erase(gone);
@@ -185,9 +183,46 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
     }
     ag.clear();
     uf.parent[static_cast<std::size_t>(gone)] = keep;
+    cells[static_cast<std::size_t>(keep)] += cells[static_cast<std::size_t>(gone)];
+    cells[static_cast<std::size_t>(gone)] = 0;
     ++version[static_cast<std::size_t>(keep)];
     ++version[static_cast<std::size_t>(gone)];
-    for (const auto& [o, e] : ak) push(keep, o, e);
+  };
+  while (!heap.empty()) {
+    const Entry top = heap.top();
+    heap.pop();
+    const auto ua = static_cast<std::size_t>(top.a), ub = static_cast<std::size_t>(top.b);
+    if (top.va != version[ua] || top.vb != version[ub]) continue;
+    // Keep the region with more neighbours; fold the other into it.
+    const int keep = adj[ua].size() >= adj[ub].size() ? top.a : top.b;
+    fold(keep, keep == top.a ? top.b : top.a);
+    for (const auto& [o, e] : adj[static_cast<std::size_t>(keep)]) push(keep, o, e);
+  }
+  // Regions too small to be kept on their own (a label band on a thin marker, a patch between
+  // creases) join the neighbour of weakest mean border, unless depth jumps cut them off all round.
+  const double cell_px = static_cast<double>(c.step) * static_cast<double>(c.step);
+  std::vector<int> order;
+  for (std::size_t r = 0; r < nl; ++r) {
+    if (cells[r] > 0 && static_cast<double>(cells[r]) * cell_px < static_cast<double>(p.min_pixels)) {
+      order.push_back(static_cast<int>(r));
+    }
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return cells[static_cast<std::size_t>(a)] < cells[static_cast<std::size_t>(b)];
+  });
+  for (const int r : order) {
+    const auto ur = static_cast<std::size_t>(r);
+    if (cells[ur] == 0 || static_cast<double>(cells[ur]) * cell_px >= static_cast<double>(p.min_pixels)) continue;
+    int best = -1;
+    double best_mean = 1.9;  // Below 2: some depth-continuous border.
+    for (const auto& [o, e] : adj[ur]) {
+      const double mean = e.sum / e.count;
+      if (mean < best_mean || (mean == best_mean && o < best)) {
+        best_mean = mean;
+        best = o;
+      }
+    }
+    if (best >= 0) fold(best, r);
   }
   for (int& x : labels.id) {
     if (x >= 0) x = uf.find(x);

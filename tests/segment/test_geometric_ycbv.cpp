@@ -51,8 +51,8 @@ SceneScore score_scene(const std::string& scene) {
   return s;
 }
 
-// Measured with the default parameters (see the segment report): 0000 0.923, 0001 0.890,
-// 0002 0.761. The bounds sit slightly below. Scene 0000 needs the container-inside merge (the
+// Measured with the default parameters (see the segment report): 0000 0.925, 0001 0.894,
+// 0002 0.783. The bounds sit slightly below. Scene 0000 needs the container-inside merge (the
 // mug seen over its rim), 0002 the crease and colour cues (banana and gelatin on the block).
 void check(const std::string& scene, double min_iou) {
   const SceneScore s = score_scene(scene);
@@ -75,7 +75,7 @@ TEST(GeometricSegmenterYcbv, Scene0001CanBoxesMustard) {
 
 TEST(GeometricSegmenterYcbv, Scene0002StackedAndTouching) {
   OBJRECON_REQUIRE_DATA("ycbv/0002");
-  check("0002", 0.75);
+  check("0002", 0.76);
 }
 
 }  // namespace
