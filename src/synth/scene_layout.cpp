@@ -223,17 +223,8 @@ SceneObject furniture(const char* kind, TriangleMesh mesh, const Eigen::Vector3d
   return o;
 }
 
-}  // namespace
-
-Scene build_scene(const SceneParams& params) {
-  params.validate();
-  Rng rng(mix_seed(params.seed, 0x5ce7e));
-  Scene scene;
-  scene.K = params.K;
-  scene.width = params.width;
-  scene.height = params.height;
-
-  // 1. Labelled objects.
+/// The labelled objects: built-in shapes, or `objects` YCB models chosen by the seed.
+std::vector<Placed> make_objects(const SceneParams& params, Rng& rng) {
   std::vector<Placed> objs;
   if (params.models_dir.empty()) {
     for (int k = 0; k < params.objects; ++k) objs.push_back(builtin_object(k, rng));
@@ -252,13 +243,17 @@ Scene build_scene(const SceneParams& params) {
     std::sort(names.begin(), names.end());  // class id = position in the sorted models folder
     for (int i = 0; i < params.objects; ++i) objs.push_back(model_object(params.models_dir, names[i], i));
   }
+  return objs;
+}
 
-  // 2. Placement: the first on the table, a box (the second built-in one, or the smaller of two
-  // YCB boxes) stacked on it, every other one touching one already on the table.
+/// Places the objects: the first on the table, a box (the second built-in one, or the smaller
+/// of two YCB boxes) stacked on it, every other one touching one already on the table. Returns
+/// the footprints of the objects standing on the table.
+std::vector<Footprint> place_objects(std::vector<Placed>& objs, bool ycb, Rng& rng) {
   std::vector<int> order(objs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   int stacked = -1;
-  if (params.models_dir.empty()) {
+  if (!ycb) {
     if (objs.size() >= 2) stacked = 1;
   } else {
     std::vector<int> boxes;
@@ -290,12 +285,11 @@ Scene build_scene(const SceneParams& params) {
     p.obj.T_world_obj = pose_of(p, 0.0);
     floor.push_back(p.fp);
   }
-  for (std::size_t i = 0; i < objs.size(); ++i) {
-    objs[i].obj.class_id = static_cast<int>(i) + 1;
-    scene.objects.push_back(std::move(objs[i].obj));
-  }
+  return floor;
+}
 
-  // 3. Camera path around the bounding sphere of the objects.
+/// Camera poses around the bounding sphere of the labelled objects.
+std::vector<Eigen::Isometry3d> camera_path(const Scene& scene, const SceneParams& params, Rng& rng) {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& o : scene.objects) centre += sphere(o).first;
   centre /= static_cast<double>(scene.objects.size());
@@ -307,6 +301,7 @@ Scene build_scene(const SceneParams& params) {
   const double half_fov = std::atan(0.5 * std::min(params.width / params.K.fx, params.height / params.K.fy));
   const double dist = std::max(rng.uniform(0.9, 1.05), 1.1 * rho / std::tan(half_fov));
   const double elev = rng.uniform(35, 50) * kPi / 180, az0 = rng.uniform(-15, 15) * kPi / 180;
+  std::vector<Eigen::Isometry3d> path;
   for (int f = 0; f < params.frames; ++f) {
     double az = az0;
     if (params.motion == Motion::Orbit && params.frames > 1) {
@@ -314,10 +309,14 @@ Scene build_scene(const SceneParams& params) {
     }
     const Eigen::Vector3d eye =
         centre + dist * Eigen::Vector3d(std::sin(az) * std::cos(elev), -std::cos(az) * std::cos(elev), std::sin(elev));
-    scene.T_cam_world.push_back(look_at(eye, centre));
+    path.push_back(look_at(eye, centre));
   }
+  return path;
+}
 
-  // 4. Clutter on the table behind the objects, then the table and a wall at its back edge.
+/// Clutter on the table behind the objects (never in front of one from any camera), then the
+/// table and the wall at its back edge.
+void add_surroundings(Scene& scene, const std::vector<Footprint>& floor, Rng& rng) {
   double y_far = -std::numeric_limits<double>::infinity();
   for (const auto& f : floor) y_far = std::max(y_far, f.centre.y() + f.bounding_radius());
   y_far += 0.12;
@@ -370,6 +369,25 @@ Scene build_scene(const SceneParams& params) {
                                material({205, 205, 198}, {205, 205, 198}, Pattern::Plain));
   wall.T_world_obj.linear() = face_front;
   scene.objects.push_back(std::move(wall));
+}
+
+}  // namespace
+
+Scene build_scene(const SceneParams& params) {
+  params.validate();
+  Rng rng(mix_seed(params.seed, 0x5ce7e));
+  Scene scene;
+  scene.K = params.K;
+  scene.width = params.width;
+  scene.height = params.height;
+  std::vector<Placed> objs = make_objects(params, rng);
+  const std::vector<Footprint> floor = place_objects(objs, !params.models_dir.empty(), rng);
+  for (std::size_t i = 0; i < objs.size(); ++i) {
+    objs[i].obj.class_id = static_cast<int>(i) + 1;
+    scene.objects.push_back(std::move(objs[i].obj));
+  }
+  scene.T_cam_world = camera_path(scene, params, rng);
+  add_surroundings(scene, floor, rng);
   return scene;
 }
 
