@@ -34,7 +34,7 @@ struct SynthFrame {
 };
 
 /// Renders frame `index` (< scene.T_cam_world.size()) of `scene` with the core rasteriser.
-/// The sensor noise is drawn from a generator seeded by mix_seed(seed, index), so that
+/// The sensor noise is drawn from a generator seeded from (seed, index) only, so that
 /// frames are independent of each other and of the order they are made in. Throws
 /// std::invalid_argument for an index out of range or bad parameters.
 [[nodiscard]] SynthFrame render_frame(const Scene& scene, std::size_t index, const SensorParams& sensor,

@@ -34,7 +34,7 @@ using SynthProgress = std::function<void(std::size_t done, std::size_t total)>;
 /// holds synth.json), whose frame files and models/ are then replaced. Same parameters ->
 /// same bytes. Throws std::invalid_argument for bad parameters and io::IoError (naming the
 /// path) for a folder that cannot be used or a file that cannot be written.
-SynthSummary generate(const SynthParams& params, const SynthProgress& progress = {});
+[[nodiscard]] SynthSummary generate(const SynthParams& params, const SynthProgress& progress = {});
 
 /// synth.json: the parameters and class names, as written by generate().
 [[nodiscard]] std::string synth_json(const SynthParams& params, const Scene& scene);
