@@ -82,19 +82,21 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   std::vector<std::size_t> src(n);
   std::iota(src.begin(), src.end(), std::size_t{0});
   std::vector<std::size_t> front, next;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (owner[i] >= 0) front.push_back(i);
-  }
+  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
   auto neighbours = [&](std::size_t i, std::size_t* out) {
-    const int u = static_cast<int>(i % static_cast<std::size_t>(w)), v = static_cast<int>(i / static_cast<std::size_t>(w));
-    int k = 0;
-    if (u + 1 < w) out[k++] = i + 1;
-    if (u > 0) out[k++] = i - 1;
-    if (v + 1 < c.height) out[k++] = i + static_cast<std::size_t>(w);
-    if (v > 0) out[k++] = i - static_cast<std::size_t>(w);
-    return k;
+    return neighbours4(i, static_cast<std::size_t>(w), edges[i], out);
   };
   std::size_t nb[4];
+  for (std::size_t i = 0; i < n; ++i) {  // Component cells with a free neighbour start the fronts.
+    if (owner[i] < 0) continue;
+    const int k = neighbours(i, nb);
+    for (int q = 0; q < k; ++q) {
+      if (owner[nb[q]] < 0 && cls[nb[q]] != CellClass::Plane) {
+        front.push_back(i);
+        break;
+      }
+    }
+  }
   for (int step = 0; step < 4 && !front.empty(); ++step) {
     next.clear();
     for (std::size_t i : front) {
@@ -137,12 +139,22 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
       main_nb[b] = static_cast<int>(key & 0xffffffffu);
     }
   }
+  // Tops (98th percentile of height) and top widths, for the candidates and their neighbours.
+  std::vector<char> need(nl, 0);
+  for (std::size_t b = 0; b < nl; ++b) {
+    if (main_nb[b] < 0 || !off_table(b)) continue;
+    need[b] = 1;
+    need[static_cast<std::size_t>(main_nb[b])] = 1;
+  }
   std::vector<std::vector<float>> heights(nl);
   for (std::size_t i = 0; i < n; ++i) {
-    if (labels.id[i] >= 0) heights[static_cast<std::size_t>(labels.id[i])].push_back(table.height[i]);
+    const int l = labels.id[i];
+    if (l >= 0 && need[static_cast<std::size_t>(l)]) heights[static_cast<std::size_t>(l)].push_back(table.height[i]);
   }
-  std::vector<float> hmax(nl);
-  for (std::size_t l = 0; l < nl; ++l) hmax[l] = quantile(heights[l], 0.98);
+  std::vector<float> hmax(nl, 0.0f);
+  for (std::size_t l = 0; l < nl; ++l) {
+    if (!heights[l].empty()) hmax[l] = quantile(heights[l], 0.98);
+  }
   // Width of each component's top (cells within cavity_rim_tol of its top) across the view: the
   // in-plane axis perpendicular to the viewing direction.
   Eigen::Vector3d fwd = Eigen::Vector3d::UnitZ() - fit.plane.n.z() * fit.plane.n;
@@ -150,7 +162,7 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   std::vector<std::vector<float>> across(nl);
   for (std::size_t i = 0; i < n; ++i) {
     const int l = labels.id[i];
-    if (l < 0) continue;
+    if (l < 0 || !need[static_cast<std::size_t>(l)]) continue;
     const Eigen::Vector3d x = c.points[i].cast<double>();
     if (table.height[i] >= hmax[static_cast<std::size_t>(l)] - p.cavity_rim_tol) {
       across[static_cast<std::size_t>(l)].push_back(static_cast<float>(x.dot(lateral)));
@@ -303,13 +315,13 @@ void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
     std::size_t cell, from;
   };
   std::vector<std::vector<Item>> bucket(kLevels);
+  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
   auto offer = [&](std::size_t from, int cur) {
-    const int u = static_cast<int>(from % static_cast<std::size_t>(w)), v = static_cast<int>(from / static_cast<std::size_t>(w));
     if (depth[from] >= p.invalid_reach) return;
-    const std::size_t nb[4] = {from + 1, from - 1, from + static_cast<std::size_t>(w), from - static_cast<std::size_t>(w)};
-    const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
-    for (int k = 0; k < 4; ++k) {
-      if (!ok[k] || owner[nb[k]] != -1) continue;
+    std::size_t nb[4];
+    const int nn = neighbours4(from, static_cast<std::size_t>(w), edges[from], nb);
+    for (int k = 0; k < nn; ++k) {
+      if (owner[nb[k]] != -1) continue;
       const float d = (colour[nb[k]] - colour[from]).norm() * kScale;
       bucket[static_cast<std::size_t>(std::max(cur, std::min(kLevels - 1, static_cast<int>(d))))].push_back({nb[k], from});
     }

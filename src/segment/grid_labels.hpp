@@ -73,6 +73,29 @@ inline float quantile(std::vector<float>& v, double fraction) {
   return v[k];
 }
 
+/// Which 4-neighbours each cell of a w x h grid has (bits: 1 right, 2 left, 4 down, 8 up), so that
+/// flood fills need no divisions.
+inline std::vector<std::uint8_t> edge_flags(int w, int h) {
+  std::vector<std::uint8_t> f(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      f[static_cast<std::size_t>(v) * static_cast<std::size_t>(w) + static_cast<std::size_t>(u)] =
+          static_cast<std::uint8_t>((u + 1 < w ? 1 : 0) | (u > 0 ? 2 : 0) | (v + 1 < h ? 4 : 0) | (v > 0 ? 8 : 0));
+    }
+  }
+  return f;
+}
+
+/// The 4-neighbours of cell i (row stride w) that `flags` (from edge_flags) allows; returns how many.
+inline int neighbours4(std::size_t i, std::size_t w, std::uint8_t flags, std::size_t* out) {
+  int k = 0;
+  if (flags & 1) out[k++] = i + 1;
+  if (flags & 2) out[k++] = i - 1;
+  if (flags & 4) out[k++] = i + w;
+  if (flags & 8) out[k++] = i - w;
+  return k;
+}
+
 /// Watershed on the boundary strength: seeds are depth-continuous regions of object cells with
 /// strength < seed_level (at least min_seed_cells); the other object cells join the seed that
 /// floods them first in increasing strength. Cells no seed reaches form regions of their own.

@@ -65,13 +65,13 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
   };
   std::vector<std::vector<std::size_t>> bucket(kLevels);
   std::vector<int> from(n, -1);  // Label offered to a queued cell.
+  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
   auto offer = [&](std::size_t i, int cur) {
-    const int u = static_cast<int>(i % static_cast<std::size_t>(w)), v = static_cast<int>(i / static_cast<std::size_t>(w));
-    const std::size_t nb[4] = {i + 1, i - 1, i + static_cast<std::size_t>(w), i - static_cast<std::size_t>(w)};
-    const bool ok[4] = {u + 1 < w, u > 0, v + 1 < c.height, v > 0};
-    for (int k = 0; k < 4; ++k) {
+    std::size_t nb[4];
+    const int nn = neighbours4(i, static_cast<std::size_t>(w), edges[i], nb);
+    for (int k = 0; k < nn; ++k) {
       const std::size_t j = nb[k];
-      if (!ok[k] || g.id[j] >= 0 || from[j] >= 0 || !linked(i, j)) continue;
+      if (g.id[j] >= 0 || from[j] >= 0 || !linked(i, j)) continue;
       from[j] = g.id[i];
       bucket[static_cast<std::size_t>(std::max(cur, level(i, j)))].push_back(j);
     }
