@@ -1,7 +1,10 @@
-// Model-free instance segmentation of objects on a supporting plane (the default segmenter):
-// organised cloud -> RANSAC support plane -> plane removal -> connected components whose links
-// break at depth jumps, concave creases, grazing (flying-pixel) surfaces and colour edges ->
-// support-area filter -> full-resolution masks with border refinement and hole filling.
+// Model-free instance segmentation of objects on a supporting plane (the default segmenter),
+// on a 2x downsampled grid: organised cloud -> RANSAC support plane and a local table model ->
+// table removal (on or below it) -> watershed regions on a boundary strength (concave creases,
+// grazing / flying-pixel cells, colour edges; depth jumps always cut) -> agglomerative merging
+// of weak borders, small regions into their neighbours -> support filter (inside the table's
+// hull, standing on it, size) -> container insides joined to their outsides -> depth dropouts
+// claimed by colour -> hole filling -> full-resolution masks with per-pixel border refinement.
 #pragma once
 
 #include <cstddef>
@@ -29,7 +32,8 @@ struct GeometricParams {
   //   B = concave / crease_deg + colour_weight * min(1, colour_gradient / colour_edge),
   // (B = 2 for grazing cells). Regions grow from seeds (B < seed_level) over depth-continuous
   // links in increasing B (a watershed); adjacent regions merge when the mean B along their
-  // shared border is below merge_level. Depth jumps always separate.
+  // shared border is below merge_level. Depth jumps always separate. Regions under min_pixels
+  // join the neighbour of weakest border.
   /// Concave angle between the normals crease_reach cells either side that counts as a full
   /// crease (degrees). Convex edges (box corners) give no evidence.
   double crease_deg = 50.0;
