@@ -83,6 +83,7 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
   c.normals.assign(n, Eigen::Vector3f::Zero());
   c.colors.assign(n, Eigen::Vector3f::Zero());
   std::vector<float> inv(n, 0.0f), inv_s(n, 0.0f);  // Inverse depth (disparity-like), 0 = none.
+  std::vector<Eigen::Vector3f> sp(n);                 // Smoothed points (where inv_s != 0).
   const float jump = p.depth_jump_at_1m;  // |1/za - 1/zb| <= jump  <=>  depth_continuous().
   // Eq. (1) inverted: the unit-depth ray is affine in (u, v), so three calls give all block centres.
   const Eigen::Vector3d r00 = pixel_ray(frame.intrinsics, 0.0, 0.0);
@@ -108,12 +109,10 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
         c.colors[i] = blk.rgb;
         if (blk.z == 0.0f) continue;
         inv[i] = 1.0f / blk.z;
+        c.points[i] = (r0 + ucen[static_cast<std::size_t>(U)] * ru + vcen[static_cast<std::size_t>(V)] * rv) * blk.z;
       }
     }
   });
-  auto ray = [&](int U, int V) -> Eigen::Vector3f {
-    return r0 + ucen[static_cast<std::size_t>(U)] * ru + vcen[static_cast<std::size_t>(V)] * rv;
-  };
   // Edge-preserving 3x3 mean of inverse depth (exact on planes, where 1/z is affine in u, v):
   // the taps within the depth jump of the centre. A missing tap (0) never qualifies, since
   // 1/z > jump for any depth in range.
@@ -131,7 +130,7 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
       }
     }
     inv_s[i] = sum / m;
-    c.points[i] = ray(U, V) * (m / sum);
+    sp[i] = c.points[i] * (w * m / sum);  // Same ray, smoothed depth.
   };
   detail::parallel_rows(ch, threads, [&](int b, int e) {
     for (int V = b; V < e; ++V) {
@@ -153,7 +152,7 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
         }
         const std::size_t i = static_cast<std::size_t>(V) * cw + U;
         inv_s[i] = sum / m;
-        c.points[i] = ray(U, V) * (m / sum);
+        sp[i] = c.points[i] * (w * m / sum);
       }
     }
   });
@@ -173,10 +172,9 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
         const bool t = ok(V >= r, i - rr), bo = ok(V + r < ch, i + rr);
         if (!(l || rt) || !(t || bo)) continue;
         const std::size_t sr = static_cast<std::size_t>(r), rw = sr * static_cast<std::size_t>(cw);
-        const std::vector<Eigen::Vector3f>& P = c.points;
-        const Eigen::Vector3f& x = P[i];
-        const Eigen::Vector3f du = (rt ? P[i + sr] : x) - (l ? P[i - sr] : x);
-        const Eigen::Vector3f dv = (bo ? P[i + rw] : x) - (t ? P[i - rw] : x);
+        const Eigen::Vector3f& x = sp[i];
+        const Eigen::Vector3f du = (rt ? sp[i + sr] : x) - (l ? sp[i - sr] : x);
+        const Eigen::Vector3f dv = (bo ? sp[i + rw] : x) - (t ? sp[i - rw] : x);
         Eigen::Vector3f nrm = du.cross(dv);
         const float len = nrm.norm();
         if (!(len > 0.0f)) continue;

@@ -33,11 +33,12 @@ struct OrganizedCloud {
   int width = 0, height = 0;  ///< Grid size in cells.
   int step = 1;
   /// Camera frame, metres, on the ray through the block centre (Eq. 1). A block's depth is the
-  /// mean of its valid pixel depths within the depth jump of the nearest one; the points then
-  /// get an edge-preserving 3x3 mean of inverse depth (the neighbours within the depth jump).
-  /// z = 0 marks a cell without valid depth.
+  /// mean of its valid pixel depths within the depth jump of the nearest one; z = 0 marks a cell
+  /// without valid depth.
   std::vector<Eigen::Vector3f> points;
-  /// Unit normals pointing towards the camera (central differences of `points`); zero when unknown.
+  /// Unit normals pointing towards the camera: central differences of the points smoothed by an
+  /// edge-preserving 3x3 mean of inverse depth (neighbours within the depth jump); zero when
+  /// unknown.
   std::vector<Eigen::Vector3f> normals;
   std::vector<Eigen::Vector3f> colors;  ///< Mean RGB of the block, 0..255.
 
