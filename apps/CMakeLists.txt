@@ -4,10 +4,11 @@ add_executable(objrecon
   main.cpp
   cmd_run.cpp
   cmd_eval.cpp
+  cmd_synth.cpp
   cmd_render.cpp
   cmd_view.cpp
   cmd_record.cpp
 )
-target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objrecon::io objrecon::segment
+target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objrecon::synth objrecon::io objrecon::segment
                       CLI11::CLI11 objrecon_warnings)
 target_link_libraries(objrecon PRIVATE objrecon::viz objrecon::io_live)

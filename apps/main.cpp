@@ -7,6 +7,7 @@
 #include "cmd_record.hpp"
 #include "cmd_render.hpp"
 #include "cmd_run.hpp"
+#include "cmd_synth.hpp"
 #include "cmd_view.hpp"
 
 int main(int argc, char** argv) {
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
   r->add_option("--drop-within", run.recon.vjtr.drop_within_px, "VJTR: drop points this close to the contour, px");
   r->add_option("--drop-filled-within", run.recon.vjtr.drop_filled_within_px,
                 "VJTR: drop filled (not measured) points this close to the contour, px");
+  r->add_option("--grazing-rms", run.recon.vjtr.grazing_rms_factor,
+                "VJTR: grazing points are dropped only where depth is noisier than this many sigma(z)")
+      ->capture_default_str();
   r->add_option("--max-tilt", run.recon.vjtr.max_tilt_deg, "VJTR: drop contour points on surfaces tilted more, deg")
       ->capture_default_str();
   r->add_flag("--quadric-fit", run.recon.vjtr.quadratic, "VJTR: fit quadrics, not planes, to the surface");
@@ -97,6 +101,17 @@ int main(int argc, char** argv) {
   re->add_option("--format", rc.format, "auto|ycbv|tum|folder")->capture_default_str();
   re->add_option("--depth-scale", rc.depth_scale, "Plain folder input: depth value / scale = metres")->capture_default_str();
 
+  app::SynthCliOptions syn;
+  auto* sy = app.add_subcommand("synth", "Write a synthetic tabletop recording (YCB-Video layout) with exact ground truth");
+  sy->add_option("--out", syn.out, "Output folder")->required();
+  sy->add_option("--objects", syn.objects, "Labelled objects (1..50)")->capture_default_str();
+  sy->add_option("--frames", syn.frames, "Frames")->capture_default_str();
+  sy->add_option("--seed", syn.seed, "Seed (same seed = same bytes)")->capture_default_str();
+  sy->add_option("--sensor", syn.sensor, "kinect2|xtion|ideal")->capture_default_str();
+  sy->add_option("--motion", syn.motion, "static|orbit")->capture_default_str();
+  sy->add_option("--models", syn.models, "YCB models folder instead of the built-in shapes");
+  sy->add_option("--threads", syn.threads, "Frames rendered at once")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -114,6 +129,7 @@ int main(int argc, char** argv) {
     return app::run_command(run);
   }
   if (e->parsed()) return app::run_eval_command(ev);
+  if (sy->parsed()) return app::run_synth_command(syn);
   if (rn->parsed()) return app::run_render_command(rd);
   if (vi->parsed()) return app::run_view_command(vw);
   if (re->parsed()) return app::run_record_command(rc);

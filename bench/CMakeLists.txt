@@ -10,3 +10,4 @@ endfunction()
 
 objrecon_add_bench(bench_bcc_drop SOURCES bench_bcc_drop.cpp LIBS objrecon::core)
 objrecon_add_bench(bench_vjtr SOURCES bench_vjtr.cpp LIBS objrecon::core objrecon::io objrecon::segment)
+objrecon_add_bench(bench_synth SOURCES bench_synth.cpp LIBS objrecon::synth)

@@ -336,6 +336,8 @@ void VjtrParams::validate() const {
   if (!(jump_abs_m > 0) || !(jump_coeff >= 0) || !std::isfinite(jump_abs_m + jump_coeff))
     throw std::invalid_argument("vjtr: jump_abs_m must be > 0 and jump_coeff >= 0");
   if (min_support < 3) throw std::invalid_argument("vjtr: min_support must be >= 3");
+  if (!(grazing_rms_factor >= 0) || !(max_tilt_deg > 0 && max_tilt_deg <= 90))
+    throw std::invalid_argument("vjtr: grazing_rms_factor must be >= 0 and max_tilt_deg in (0, 90]");
   const double vals[] = {tol_abs_m, tol_sigma, noise_coeff, min_depth_m, max_depth_m};
   for (double v : vals)
     if (!std::isfinite(v) || v < 0) throw std::invalid_argument("vjtr: tolerances and depth range must be finite and >= 0");
@@ -433,7 +435,8 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       });
       // Surface tilt against the viewing direction: metric slope = (dz/dpx) * f / z.
       const double gu = fit.dzdu * frame.intrinsics.fx / c.z[i], gv = fit.dzdv * frame.intrinsics.fy / c.z[i];
-      grazing = fit.z > 0 && std::sqrt(gu * gu + gv * gv) > tan_tilt;
+      grazing = fit.z > 0 && std::sqrt(gu * gu + gv * gv) > tan_tilt &&
+                fit.rms > p.grazing_rms_factor * p.noise_coeff * fit.z * fit.z;
     }
     const bool edge_drop = c.dist[i] <= p.drop_within_px * kChamferUnit ||
                            (filled && c.dist[i] <= p.drop_filled_within_px * kChamferUnit);

@@ -198,6 +198,26 @@ TEST(Vjtr, ConcaveObjectKeepsBothSurfaces) {
   EXPECT_GT(inside, 300u);
 }
 
+TEST(Vjtr, GrazingContourPointsAreDroppedOnlyWhereTheDepthIsNoisy) {
+  Scene s = plane_scene();
+  s.n = Eigen::Vector3d(std::tan(70.0 * M_PI / 180.0), 0.0, 1.0).normalized();  // 70 deg tilt
+  s.d = 0.15;
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) s.frame.depth.at(u, v) = static_cast<float>(plane_depth(s.frame.intrinsics, u, v, s.n, s.d));
+  VjtrParams p;
+  const auto exact = vjtr(s.frame, s.inst, 1, p);
+  VjtrParams ring_only = p;
+  ring_only.max_tilt_deg = 90;
+  EXPECT_EQ(exact.edge_dropped, vjtr(s.frame, s.inst, 1, ring_only).edge_dropped);  // exact depth stays
+  EXPECT_GT(exact.edge_dropped, 0u);
+  EXPECT_LT(max_plane_error(s, exact), 1e-5);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> noise(-0.004f, 0.004f);
+  for (auto& z : s.frame.depth.data) z += noise(rng);
+  const auto noisy = vjtr(s.frame, s.inst, 1, p);
+  EXPECT_GT(noisy.edge_dropped, exact.edge_dropped + 30);
+}
+
 TEST(Vjtr, EmptyMaskGivesNoPointsAndBadInputThrows) {
   Scene s = plane_scene();
   Instance empty;

@@ -60,8 +60,8 @@ TEST_P(Accuracy, DefaultPipelineWithGroundTruthMasks) {
 // Measured with `objrecon run --segmenter ground-truth` + `objrecon eval` (README table).
 INSTANTIATE_TEST_SUITE_P(Ycbv, Accuracy,
                          ::testing::Values(Expect{"0000", 2.0, 1.1, 97.5, 0.8},
-                                           Expect{"0001", 3.6, 2.8, 95.5, 0.3},
-                                           Expect{"0002", 4.7, 3.0, 91.0, 0.8}),
+                                           Expect{"0001", 3.7, 2.9, 97.0, 0.3},
+                                           Expect{"0002", 5.0, 3.1, 93.0, 0.8}),
                          [](const auto& param_info) { return std::string("scene_") + param_info.param.scene; });
 
 }  // namespace

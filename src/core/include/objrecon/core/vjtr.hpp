@@ -63,6 +63,9 @@ struct VjtrParams {
   /// Points within band_px of the contour on a surface tilted more than this from facing
   /// the camera are dropped: there the sensor's depth is unreliable (90 = keep all), degrees.
   double max_tilt_deg = 60.0;
+  /// ... but only where the depth there is noisier than this many sigma(z): exact depth on a
+  /// steep surface is kept. Dimensionless, >= 0.
+  double grazing_rms_factor = 1.0;
   /// Fit a quadratic (not a plane) in inverse depth where the support allows it.
   /// Measured on YCB-Video 0001: quadrics extrapolate noise and do worse than planes.
   bool quadratic = false;
