@@ -3,12 +3,47 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <set>
+#include <stdexcept>
+#include <utility>
 
 #include "objrecon/eval/evaluate.hpp"
+#include "objrecon/eval/plots.hpp"
 #include "objrecon/io/atomic_file.hpp"
 #include "progress.hpp"
 
 namespace objrecon::app {
+
+namespace {
+
+/// NAME=DIR pairs of --compare, in order; throws std::invalid_argument for a malformed or repeated one.
+std::vector<std::pair<std::string, std::string>> parse_compare(const std::vector<std::string>& items,
+                                                               const std::string& main_name) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::set<std::string> names = {main_name};
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
+      throw std::invalid_argument("--compare '" + item + "': expected NAME=DIR");
+    }
+    std::string name = item.substr(0, eq);
+    if (!names.insert(name).second) {
+      throw std::invalid_argument("--compare '" + item + "': series name '" + name + "' is used twice");
+    }
+    out.emplace_back(std::move(name), item.substr(eq + 1));
+  }
+  return out;
+}
+
+/// Legend name of the main reconstruction: its folder name.
+std::string series_name(const std::string& dir) {
+  std::filesystem::path p(dir);
+  if (p.filename().empty()) p = p.parent_path();
+  const std::string name = p.filename().string();
+  return name.empty() ? "recon" : name;
+}
+
+}  // namespace
 
 int run_eval_command(const EvalCliOptions& options) {
   ProgressBar bar("frames evaluated");
@@ -20,17 +55,30 @@ int run_eval_command(const EvalCliOptions& options) {
     params.pairs = options.pairs;
     params.seed = options.seed;
     params.threads = options.threads;
-    const eval::EvalReport report = eval::evaluate(src, options.recon, params, [&](std::size_t done, std::size_t total) {
-      bar.update(done, total);
-    });
+    const auto compare = parse_compare(options.compare, series_name(options.recon));
+    const auto progress = [&](std::size_t done, std::size_t total) { bar.update(done, total); };
+    std::vector<eval::PlotSeries> series;
+    series.push_back({series_name(options.recon), eval::evaluate(src, options.recon, params, progress)});
     bar.finish();
+    for (const auto& [name, dir] : compare) {
+      ProgressBar cbar("frames evaluated (" + name + ")");
+      series.push_back({name, eval::evaluate(src, dir, params, [&](std::size_t done, std::size_t total) {
+                          cbar.update(done, total);
+                        })});
+      cbar.finish();
+    }
+    const eval::EvalReport& report = series.front().report;
     const std::filesystem::path out = std::filesystem::path(options.out.empty() ? options.recon : options.out);
     std::filesystem::create_directories(out);
     const std::string md = report.to_markdown();
     io::write_text_atomic(out / "eval.md", md);
     io::write_text_atomic(out / "eval.json", report.to_json());
+    io::write_text_atomic(out / "stage_ms.svg", eval::stage_ms_svg(series));
+    io::write_text_atomic(out / "errors.svg", eval::errors_svg(series));
+    io::write_text_atomic(out / "coverage.svg", eval::coverage_svg(series));
     std::fputs(md.c_str(), stdout);
-    std::fprintf(stderr, "wrote %s and %s\n", (out / "eval.md").string().c_str(), (out / "eval.json").string().c_str());
+    std::fprintf(stderr, "wrote eval.md, eval.json, stage_ms.svg, errors.svg and coverage.svg in %s\n",
+                 out.string().c_str());
     return 0;
   } catch (const std::exception& e) {
     bar.finish();

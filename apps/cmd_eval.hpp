@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace objrecon::app {
 
@@ -14,10 +15,14 @@ struct EvalCliOptions {
   int pairs = 24;             ///< J of Eq. (15), >= 12.
   std::uint64_t seed = 1;     ///< Seed for picking the segment pairs.
   int threads = 1;            ///< Threads for the point-to-surface queries.
+  /// NAME=DIR: further reconstructions of the same scene, evaluated with the same params and
+  /// drawn as their own series in the plots (eval.md / eval.json describe `recon` only).
+  std::vector<std::string> compare;
 };
 
-/// Evaluates, prints the Table-4 style Markdown to stdout, writes eval.md and eval.json, shows
-/// progress on stderr. Returns the exit code: 0, or 1 after printing "error: <message>".
+/// Evaluates, prints the Table-4 style Markdown to stdout, writes eval.md, eval.json and the plots
+/// stage_ms.svg, errors.svg, coverage.svg (recon first, then each --compare), shows progress on
+/// stderr. Returns the exit code: 0, or 1 after printing "error: <message>".
 int run_eval_command(const EvalCliOptions& options);
 
 }  // namespace objrecon::app

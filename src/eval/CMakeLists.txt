@@ -7,6 +7,7 @@ add_library(objrecon_eval
   recon_reader.cpp
   report.cpp
   evaluate.cpp
+  plots.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
 target_include_directories(objrecon_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

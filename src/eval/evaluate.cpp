@@ -181,12 +181,14 @@ void evaluate_frame(const Frame& frame, const ReconFrame& rec, ModelCache& model
                                                       gt.owner, m.class_id, frame.intrinsics, params, seed);
       a.seg_abs.insert(a.seg_abs.end(), seg.abs_m.begin(), seg.abs_m.end());
       a.seg_rel.insert(a.seg_rel.end(), seg.rel.begin(), seg.rel.end());
+      for (const double e : seg.rel) report.seg_rel_hist_pct.add(100 * e);
       row.pairs = seg.rel.size();
       row.seg_abs_mm = 1000 * mean_of(seg.abs_m);
       row.seg_rel_pct = 100 * mean_of(seg.rel);
       const std::vector<double> d =
           point_to_surface(pts, models.get(m.class_id).distance, pose_of.at(m.class_id)->T_cam_obj);
       a.p2s.insert(a.p2s.end(), d.begin(), d.end());
+      for (const double x : d) report.p2s_hist_mm.add(1000 * x);
       row.points = d.size();
       row.p2s_mean_mm = 1000 * mean_of(d);
       const auto it = std::find_if(rec.meta.begin(), rec.meta.end(),

@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -168,6 +169,44 @@ Summary summarize(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const double sum = std::accumulate(values.begin(), values.end(), 0.0);
   return {sum / static_cast<double>(values.size()), quantile(values, 0.5), quantile(values, 0.95)};
+}
+
+Histogram::Histogram(double lo_, double bin_width_, std::size_t bins) : lo(lo_), bin_width(bin_width_) {
+  if (!std::isfinite(lo) || !(bin_width > 0) || !std::isfinite(bin_width) || bins == 0) {
+    throw std::invalid_argument("Histogram: need a finite lo, bin_width > 0 and >= 1 bin (got lo " +
+                                std::to_string(lo) + ", width " + std::to_string(bin_width) + ", " +
+                                std::to_string(bins) + " bins)");
+  }
+  counts.assign(bins, 0);
+}
+
+void Histogram::add(double value) {
+  if (std::isnan(value)) return;
+  if (value < lo) {
+    ++underflow;
+    return;
+  }
+  const double b = std::floor((value - lo) / bin_width);
+  if (b >= static_cast<double>(counts.size())) {
+    ++overflow;
+  } else {
+    ++counts[static_cast<std::size_t>(b)];
+  }
+}
+
+void Histogram::add(const Histogram& other) {
+  if (other.lo != lo || other.bin_width != bin_width || other.counts.size() != counts.size()) {
+    throw std::invalid_argument("Histogram: cannot add histograms with different bins");
+  }
+  for (std::size_t i = 0; i < counts.size(); ++i) counts[i] += other.counts[i];
+  overflow += other.overflow;
+  underflow += other.underflow;
+}
+
+std::size_t Histogram::total() const {
+  std::size_t n = overflow + underflow;
+  for (const std::size_t c : counts) n += c;
+  return n;
 }
 
 }  // namespace objrecon::eval

@@ -44,6 +44,11 @@ std::string md_row(const ObjectRow& o, const std::vector<std::string>& stages) {
   return os.str();
 }
 
+json hist_json(const Histogram& h) {
+  return {{"lo", h.lo}, {"bin_width", h.bin_width}, {"counts", h.counts}, {"overflow", h.overflow},
+          {"underflow", h.underflow}};
+}
+
 json row_json(const ObjectRow& o) {
   json j = {{"class_id", o.class_id},
             {"name", o.name},
@@ -114,6 +119,7 @@ std::string EvalReport::to_json() const {
   json t = json::object();
   for (const auto& [k, v] : stage_ms) t[k] = num(v);
   j["stage_ms"] = t;
+  j["histograms"] = {{"p2s_mm", hist_json(p2s_hist_mm)}, {"seg_rel_pct", hist_json(seg_rel_hist_pct)}};
   j["frames"] = json::array();
   for (const auto& f : per_frame) {
     j["frames"].push_back({{"frame", f.frame_id},

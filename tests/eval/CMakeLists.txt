@@ -4,3 +4,4 @@ objrecon_add_test(test_distance_transform SOURCES test_distance_transform.cpp LI
 objrecon_add_test(test_metrics SOURCES test_metrics.cpp LIBS objrecon::eval)
 objrecon_add_test(test_ground_truth SOURCES test_ground_truth.cpp LIBS objrecon::eval objrecon::io)
 objrecon_add_test(test_evaluate SOURCES test_evaluate.cpp LIBS objrecon::eval objrecon::io nlohmann_json::nlohmann_json)
+objrecon_add_test(test_plots SOURCES test_plots.cpp LIBS objrecon::eval)

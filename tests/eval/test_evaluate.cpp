@@ -143,6 +143,13 @@ TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
   EXPECT_EQ(j["frames"].size(), 8u);
   EXPECT_EQ(j["frames_evaluated"], 2);
   EXPECT_NEAR(j["mean"]["coverage_pct"].get<double>(), 100.0, 1e-12);
+  // Histograms hold every point / segment; exact points fall into the first bin.
+  EXPECT_EQ(r.p2s_hist_mm.total(), r.mean.points);
+  EXPECT_EQ(r.p2s_hist_mm.counts.at(0), r.mean.points);
+  EXPECT_EQ(r.seg_rel_hist_pct.total(), r.mean.pairs);
+  EXPECT_EQ(r.seg_rel_hist_pct.counts.at(0), r.mean.pairs);
+  EXPECT_EQ(j["histograms"]["p2s_mm"]["counts"].size(), 40u);
+  EXPECT_EQ(j["histograms"]["seg_rel_pct"]["bin_width"].get<double>(), 1.0);
 }
 
 TEST(EvaluateRealData, ScaledPointsGiveThatRelativeSegmentError) {

@@ -77,6 +77,23 @@ struct Coverage {
 [[nodiscard]] Coverage coverage(const std::vector<ObjectPoint>& points, const LabelImage& gt_owner,
                                 std::uint16_t class_id, double radius_px);
 
+/// Fixed-width histogram: bin i counts values in [lo + i*bin_width, lo + (i+1)*bin_width);
+/// values >= hi() (including +inf) go to `overflow`, values < lo to `underflow`, NaN is ignored.
+struct Histogram {
+  double lo = 0;                     ///< Lower edge of bin 0, in the unit of the values.
+  double bin_width = 1;              ///< > 0, same unit.
+  std::vector<std::size_t> counts;   ///< One count per bin.
+  std::size_t overflow = 0;
+  std::size_t underflow = 0;
+  Histogram() = default;
+  /// Throws std::invalid_argument unless bin_width > 0, bins >= 1 and lo is finite.
+  Histogram(double lo, double bin_width, std::size_t bins);
+  void add(double value);
+  void add(const Histogram& other);  ///< Throws std::invalid_argument when the bins differ.
+  [[nodiscard]] double hi() const { return lo + bin_width * static_cast<double>(counts.size()); }
+  [[nodiscard]] std::size_t total() const;  ///< All counted values: bins, overflow and underflow.
+};
+
 /// Summary statistics of a sample; every field is NaN for an empty sample.
 struct Summary {
   double mean = 0, median = 0, p95 = 0;

@@ -60,6 +60,10 @@ struct EvalReport {
   ObjectRow mean;                         ///< Mean over `objects` of each metric; counts are sums.
   std::vector<FrameObjectRow> per_frame;
   std::map<std::string, double> stage_ms;  ///< Mean FID.json "stage_ms" over frames, ms.
+  /// Point-to-surface distance of every point of the matched predictions, mm (0-20 mm, 0.5 mm bins).
+  Histogram p2s_hist_mm{0.0, 0.5, 40};
+  /// e_j of Eq. (15) of every measured segment, % (0-30 %, 1 % bins).
+  Histogram seg_rel_hist_pct{0.0, 1.0, 30};
 
   /// Table in the form of Table 4, one row per object and a Mean row, then a summary line.
   /// Stage times shown: segment, vjtr and bcc_drop (all stages are in to_json).
