@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
   e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
   e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
+  e->add_option("--compare", ev.compare,
+                "NAME=DIR: another reconstruction of the scene, drawn beside it in the plots (repeatable)");
 
   app::RenderCliOptions rd;
   auto* rn = app.add_subcommand("render", "Headless (OSMesa) picture of one frame of a reconstruction");
