@@ -1,5 +1,8 @@
 // objrecon: RGB-D recordings -> clean, metric, labelled point clouds per object.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <thread>
 
@@ -12,10 +15,15 @@
 
 int main(int argc, char** argv) {
   using namespace objrecon;
+  // Every frame allocates and frees the same large image buffers; keep them in the heap
+  // instead of returning them to the kernel, which would fault them in again each frame.
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   CLI::App app{"objrecon: clean, labelled, metric 3D point clouds of the objects an RGB-D camera sees"};
   app.require_subcommand(1);
 
   app::RunCliOptions run;
+  run.recon.threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
   std::string points = "stride", bcc = "cluster", depth = "surface";
   auto* r = app.add_subcommand("run", "Reconstruct every object of every frame of a recording");
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();

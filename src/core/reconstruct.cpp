@@ -79,7 +79,7 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
         const std::size_t i = m.mask.index(u, v);
         if (m.mask.data[i]) out.instances.data[i] = id;
       }
-    m.box = mask_bbox(m.mask);
+    m.box = mask_bbox(m.mask, box);
     owned.push_back(std::move(m));
   }
   out.objects.resize(owned.size());

@@ -24,11 +24,13 @@ Eigen::Matrix3d Intrinsics::matrix() const {
   return K;
 }
 
-BBox mask_bbox(const MaskImage& mask) {
+BBox mask_bbox(const MaskImage& mask) { return mask_bbox(mask, BBox{0, 0, mask.width, mask.height}); }
+
+BBox mask_bbox(const MaskImage& mask, const BBox& within) {
   BBox b{mask.width, mask.height, 0, 0};
   bool any = false;
-  for (int v = 0; v < mask.height; ++v) {
-    for (int u = 0; u < mask.width; ++u) {
+  for (int v = std::max(0, within.v0); v < std::min(mask.height, within.v1); ++v) {
+    for (int u = std::max(0, within.u0); u < std::min(mask.width, within.u1); ++u) {
       if (!mask.at(u, v)) continue;
       any = true;
       b.u0 = std::min(b.u0, u);

@@ -101,6 +101,8 @@ struct ObjectPoint {
 
 /// Tight box of the non-zero pixels of a mask; an empty box when the mask is empty.
 [[nodiscard]] BBox mask_bbox(const MaskImage& mask);
+/// The same, scanning only `within` (which must contain every non-zero pixel).
+[[nodiscard]] BBox mask_bbox(const MaskImage& mask, const BBox& within);
 
 /// Number of non-zero pixels.
 [[nodiscard]] std::size_t mask_area(const MaskImage& mask);
