@@ -2,6 +2,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(objrecon
   main.cpp
+  segmenters.cpp
   cmd_run.cpp
   cmd_eval.cpp
   cmd_synth.cpp

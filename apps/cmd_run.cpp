@@ -8,28 +8,12 @@
 
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/pipeline/runner.hpp"
-#include "objrecon/segment/geometric.hpp"
-#include "objrecon/segment/ground_truth.hpp"
 #include "progress.hpp"
+#include "segmenters.hpp"
 
 namespace objrecon::app {
 
 namespace {
-
-std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const std::string& name,
-                                                           const io::FrameSource& src, int threads) {
-  if (name == "ground-truth") {
-    segment::GroundTruthParams p;
-    p.class_names = src.class_names();
-    return std::make_unique<segment::GroundTruthSegmenter>(p);
-  }
-  if (name == "geometric") {
-    segment::GeometricParams p;
-    p.threads = threads;
-    return std::make_unique<segment::GeometricSegmenter>(p);
-  }
-  throw std::invalid_argument("unknown segmenter '" + name + "' (expected geometric or ground-truth)");
-}
 
 void print_table(const pipeline::RunSummary& s) {
   std::printf("\n%-10s %10s %10s\n", "stage", "median ms", "mean ms");

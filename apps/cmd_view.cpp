@@ -1,4 +1,5 @@
 #include "cmd_view.hpp"
+#include "segmenters.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -23,21 +24,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
-std::unique_ptr<segment::InstanceSegmenter> make_view_segmenter(const std::string& name, const io::FrameSource& src,
-                                                                int threads) {
-  if (name == "ground-truth") {
-    segment::GroundTruthParams p;
-    p.class_names = src.class_names();
-    return std::make_unique<segment::GroundTruthSegmenter>(p);
-  }
-  if (name == "geometric") {
-    segment::GeometricParams p;
-    p.threads = threads;
-    return std::make_unique<segment::GeometricSegmenter>(p);
-  }
-  throw std::invalid_argument("unknown segmenter '" + name + "' (expected geometric or ground-truth)");
-}
 
 struct PipelineResult {
   std::size_t frames = 0;
@@ -103,7 +89,7 @@ int run_view_command(const ViewCliOptions& o) {
     vp.title = "objrecon view: " + o.input;
     o.recon.validate();
     auto source = open_input(o.input, o.format, o.depth_scale);
-    auto seg = make_view_segmenter(o.segmenter, *source, o.recon.threads);
+    auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
     std::fprintf(stderr, "objrecon view: %s\n", source->description().c_str());
 
     viz::LatestMailbox<viz::ViewerFrame> box;
