@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 
 #include "objrecon/eval/evaluate.hpp"
 #include "objrecon/pipeline/runner.hpp"
+#include "objrecon/segment/geometric.hpp"
 #include "objrecon/segment/ground_truth.hpp"
 #include "test_data.hpp"
 
@@ -15,11 +17,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-eval::EvalReport run_and_eval(const std::string& scene, const ReconstructParams& recon, const std::string& tag) {
+eval::EvalReport run_and_eval(const std::string& scene, const ReconstructParams& recon, const std::string& tag,
+                              bool geometric = false) {
   io::SourceOptions so;
   so.path = testing::data_dir() / "ycbv" / scene;
   auto src = io::open_source(so);
-  segment::GroundTruthSegmenter seg({src->class_names()});
+  std::unique_ptr<segment::InstanceSegmenter> seg_ptr;
+  if (geometric) {
+    seg_ptr = std::make_unique<segment::GeometricSegmenter>(segment::GeometricParams{});
+  } else {
+    seg_ptr = std::make_unique<segment::GroundTruthSegmenter>(segment::GroundTruthParams{src->class_names()});
+  }
+  const segment::InstanceSegmenter& seg = *seg_ptr;
   pipeline::RunOptions o;
   o.out_dir = fs::temp_directory_path() / ("objrecon_it_" + scene + "_" + tag);
   fs::remove_all(o.out_dir);
@@ -55,6 +64,11 @@ TEST_P(Accuracy, DefaultPipelineWithGroundTruthMasks) {
   raw.bcc.mode = BccMode::None;
   const auto b = run_and_eval(e.scene, raw, "raw");
   EXPECT_GT(b.mean.seg_rel_pct, 3 * r.mean.seg_rel_pct);
+  // End to end with the geometric segmenter: masks of IoU >= 0.75 against label.png, and a
+  // segment-length error within 1.5x of the ground-truth-mask figure (issue 2's goals).
+  const auto g = run_and_eval(e.scene, ReconstructParams{}, "geometric", true);
+  EXPECT_GE(g.mean.iou, 0.75);
+  EXPECT_LE(g.mean.seg_rel_pct, 1.5 * r.mean.seg_rel_pct);
 }
 
 // Measured with `objrecon run --segmenter ground-truth` + `objrecon eval` (README table).
