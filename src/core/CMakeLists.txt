@@ -3,7 +3,9 @@ add_library(objrecon_core
   types.cpp
   mesh.cpp
   bcc_drop.cpp
+  sorted_distances.cpp
   vjtr.cpp
+  vjtr_crop.cpp
   reconstruct.cpp
   rasterizer.cpp
   mesh_distance.cpp
