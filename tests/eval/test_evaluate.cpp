@@ -12,6 +12,7 @@
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/image_io.hpp"
 #include "objrecon/io/mesh_io.hpp"
+#include "temp_dir.hpp"
 #include "test_data.hpp"
 
 namespace objrecon::eval {
@@ -19,23 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// A fresh temporary folder, removed again when the test ends (pass or fail).
-struct TempDir {
-  fs::path path;
-  explicit TempDir(const std::string& tag) {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = fs::temp_directory_path() /
-           ("objrecon_eval_" + std::string(info->name()) + "_" + tag + "_" + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
+using objrecon::testing::TempDir;
 
 io::SourceOptions scene() {
   io::SourceOptions o;
@@ -95,7 +80,7 @@ EvalParams default_params() { return {}; }
 TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
   const TempDir tmp("exact");
-  const fs::path& dir = tmp.path;
+  const fs::path& dir = tmp.path();
   write_fake_recon(dir, 2, 1.0f);
   std::size_t calls = 0, last_done = 0, last_total = 0;
   const EvalReport r = evaluate(scene(), dir, default_params(), [&](std::size_t d, std::size_t t) {
@@ -155,7 +140,7 @@ TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
 TEST(EvaluateRealData, ScaledPointsGiveThatRelativeSegmentError) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
   const TempDir tmp("scaled");
-  const fs::path& dir = tmp.path;
+  const fs::path& dir = tmp.path();
   write_fake_recon(dir, 1, 1.02f);
   const EvalReport r = evaluate(scene(), dir, default_params());
   ASSERT_EQ(r.objects.size(), 4u);
@@ -174,13 +159,13 @@ TEST(EvaluateRealData, BadInputsThrowWithTheFileName) {
   OBJRECON_REQUIRE_DATA("ycbv/0001");
   EXPECT_THROW((void)evaluate(scene(), "/nonexistent/recon", default_params()), io::IoError);
   const TempDir tmp_empty("empty");
-  const fs::path& empty = tmp_empty.path;
+  const fs::path& empty = tmp_empty.path();
   EXPECT_THROW((void)evaluate(scene(), empty, default_params()), std::runtime_error);
   EvalParams bad;
   bad.pairs = 3;
   EXPECT_THROW((void)evaluate(scene(), empty, bad), std::invalid_argument);
   const TempDir tmp_corrupt("corrupt");
-  const fs::path& corrupt = tmp_corrupt.path;
+  const fs::path& corrupt = tmp_corrupt.path();
   write_fake_recon(corrupt, 1, 1.0f);
   io::write_text_atomic(corrupt / "000001.json", "{\"instances\": [");
   try {

@@ -1,6 +1,8 @@
 // Test helpers for objrecon::synth: temporary folders, analytic planes and statistics.
 #pragma once
 
+#include "temp_dir.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -18,32 +20,6 @@ namespace objrecon::testing {
 
 namespace fs = std::filesystem;
 
-/// A fresh folder under the system temp dir, removed with its content at scope exit.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag = "") {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = "objrecon_synth_";
-    if (info != nullptr) name += std::string(info->test_suite_name()) + "_" + info->name() + "_";
-    name += tag + std::to_string(::getpid());
-    for (char& c : name) {
-      if (c == '/') c = '_';
-    }
-    path_ = fs::temp_directory_path() / name;
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 inline std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
