@@ -1,5 +1,9 @@
 #include "objrecon/pipeline/runner.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -128,6 +132,15 @@ json times_json(const StageTimes& t) {
   return json{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
 }
 
+
+/// Lowers the calling thread's scheduling priority by `nice` steps (Linux: per thread), so
+/// that file I/O yields the cores to the compute stages. Best effort: failure is harmless.
+void lower_priority(int nice) {
+  if (nice <= 0) return;
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  (void)::setpriority(PRIO_PROCESS, tid, ::getpriority(PRIO_PROCESS, tid) + nice);
+}
+
 }  // namespace
 
 ExportFormat parse_export_format(const std::string& s) {
@@ -199,6 +212,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
 
   const auto t_start = Clock::now();
   std::thread reader([&] {
+    lower_priority(options.io_nice);
     try {
       for (std::size_t n = 0; options.max_frames == 0 || n < options.max_frames; ++n) {
         const auto t0 = Clock::now();
@@ -214,6 +228,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     to_compute.close();
   });
   std::thread writer([&] {
+    lower_priority(options.io_nice);
     try {
       while (auto item = to_write.pop()) {
         const auto t0 = Clock::now();

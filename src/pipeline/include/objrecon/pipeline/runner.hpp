@@ -44,6 +44,9 @@ struct RunOptions {
   std::string segmenter_name;     ///< Recorded in the per-frame JSON.
   std::size_t max_frames = 0;     ///< 0 = all.
   std::size_t queue_depth = 3;    ///< Frames buffered between the threads.
+  /// The reader and writer threads run this many nice steps below the caller, so that the
+  /// compute stages get the cores first (0 = same priority).
+  int io_nice = 10;
   /// Also write every object of every frame to out_dir/objects/FID-<id>-<class>.<ext>.
   ExportFormat export_format = ExportFormat::None;
   void validate() const;
