@@ -3,12 +3,7 @@
 #include "sorted_distances.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstring>
-#include <numeric>
-#include <tuple>
-#include <utility>
 #include <stdexcept>
 
 namespace objrecon {
