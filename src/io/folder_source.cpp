@@ -56,13 +56,7 @@ class FolderSource final : public IndexedSource {
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
     const Pair& p = pairs_[index];
-    Frame f;
-    f.id = p.id;
-    f.source = p.color.string();
-    f.intrinsics = cam_.intrinsics;
-    f.color = read_color(p.color);
-    f.depth = read_depth(p.depth, depth_scale_, DepthEncoding::Uint16OrFloat32);
-    require_same_size(f, p.depth);
+    Frame f = read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_, DepthEncoding::Uint16OrFloat32);
     if (!f.color.same_size(cam_.width, cam_.height)) {
       throw IoError(p.color.string() + ": image is " + std::to_string(f.color.width) + "x" +
                     std::to_string(f.color.height) + " but " + cam_path_.string() + " is for " +

@@ -37,9 +37,16 @@ std::vector<fs::path> list_files(const fs::path& dir) {
   return out;
 }
 
-void require_same_size(const Frame& frame, const fs::path& depth_path) {
-  if (frame.depth.same_size(frame.color)) return;
-  throw IoError(depth_path.string() + ": depth is " + std::to_string(frame.depth.width) + "x" +
+Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
+                const Intrinsics& K, double depth_scale, DepthEncoding accepted) {
+  Frame frame;
+  frame.id = id;
+  frame.source = color.string();
+  frame.intrinsics = K;
+  frame.color = read_color(color);
+  frame.depth = read_depth(depth, depth_scale, accepted);
+  if (frame.depth.same_size(frame.color)) return frame;
+  throw IoError(depth.string() + ": depth is " + std::to_string(frame.depth.width) + "x" +
                 std::to_string(frame.depth.height) + " but colour " + frame.source + " is " +
                 std::to_string(frame.color.width) + "x" + std::to_string(frame.color.height));
 }

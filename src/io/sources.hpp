@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/image_io.hpp"
 
 namespace objrecon::io::detail {
 
@@ -22,8 +23,11 @@ void require_directory(const fs::path& dir);
 void require_file(const fs::path& file, const std::string& what);
 /// Regular files directly inside `dir`, sorted by name.
 [[nodiscard]] std::vector<fs::path> list_files(const fs::path& dir);
-/// Throws IoError naming both files unless colour and depth have the same size.
-void require_same_size(const Frame& frame, const fs::path& depth_path);
+/// Reads one colour/depth pair into a frame (id, source, intrinsics, colour, depth in metres =
+/// value / depth_scale). Throws IoError naming the file: unreadable images, a depth pixel type
+/// `accepted` does not allow, or colour and depth of different sizes.
+[[nodiscard]] Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
+                              const Intrinsics& K, double depth_scale, DepthEncoding accepted);
 /// Throws IoError naming the file when frame.intrinsics fail Intrinsics::validate.
 void require_valid(const Intrinsics& K, const fs::path& origin);
 

@@ -98,14 +98,7 @@ class TumSource final : public IndexedSource {
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
     const Pair& p = pairs_[index];
-    Frame f;
-    f.id = p.id;
-    f.source = p.color.string();
-    f.intrinsics = K_;
-    f.color = read_color(p.color);
-    f.depth = read_depth(p.depth, kTumDepthScale, DepthEncoding::Uint16);
-    require_same_size(f, p.depth);
-    return f;
+    return read_rgbd(p.id, p.color, p.depth, K_, kTumDepthScale, DepthEncoding::Uint16);
   }
 
  private:

@@ -60,13 +60,7 @@ class YcbvSource final : public IndexedSource {
     require_file(meta_path, "meta file");
 
     const YcbvMeta meta = read_ycbv_meta(meta_path);
-    Frame f;
-    f.id = stem;
-    f.source = color.string();
-    f.intrinsics = meta.intrinsics;
-    f.color = read_color(color);
-    f.depth = read_depth(depth, meta.factor_depth, DepthEncoding::Uint16);
-    require_same_size(f, depth);
+    Frame f = read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth, DepthEncoding::Uint16);
     std::error_code ec;
     if (fs::exists(label, ec)) {
       f.gt_label = read_label_png(label);
