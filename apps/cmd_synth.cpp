@@ -20,10 +20,22 @@ int run_synth_command(const SynthCliOptions& options) {
     p.scene.models_dir = options.models;
     p.sensor.kind = synth::parse_sensor(options.sensor);
     p.threads = options.threads;
+    p.layout = synth::parse_layout(options.layout);
+    if (p.layout == synth::Layout::YcbTrain) {
+      p.train.models_dir = options.models_textured;
+      p.train.frames = options.frames;
+      p.train.seed = options.seed;
+      p.train.objects_min = options.objects_min;
+      p.train.objects_max = options.objects_max;
+      p.train.distractors_min = options.distractors_min;
+      p.train.distractors_max = options.distractors_max;
+      p.train.frames_per_layout = options.frames_per_layout;
+    }
     const synth::SynthSummary s = synth::generate(p, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
     bar.finish();
-    std::fprintf(stderr, "wrote %zu frames with %zu objects (%s sensor) to %s\n", s.frames, s.class_names.size() - 1,
-                 options.sensor.c_str(), s.out_dir.string().c_str());
+    std::fprintf(stderr, "wrote %zu frames with %zu %s (%s sensor) to %s\n", s.frames, s.class_names.size() - 1,
+                 p.layout == synth::Layout::YcbTrain ? "classes" : "objects", options.sensor.c_str(),
+                 s.out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {
     bar.finish();

@@ -16,6 +16,12 @@ struct SynthCliOptions {
   std::string motion = "static";   ///< static|orbit.
   std::string models;             ///< YCB models folder; empty = built-in shapes.
   int threads = 1;                ///< Frames rendered at once.
+  std::string layout = "tabletop";  ///< tabletop|ycb-train.
+  // ycb-train layout:
+  std::string models_textured;    ///< Textured YCB models folder (<class>/textured.obj), required.
+  int objects_min = 3, objects_max = 8;
+  int distractors_min = 0, distractors_max = 4;
+  int frames_per_layout = 1;
 };
 
 /// Generates the recording, shows progress on stderr and a summary line; returns 0, or 1 after

@@ -12,6 +12,11 @@ add_library(objrecon_synth
   frame.cpp
   ycbv_writer.cpp
   generate.cpp
+  shading.cpp
+  resting_poses.cpp
+  textured_models.cpp
+  ycb_train.cpp
+  train_look.cpp
 )
 add_library(objrecon::synth ALIAS objrecon_synth)
 target_include_directories(objrecon_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -4,57 +4,23 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fast_math.hpp"
+#include "procedural.hpp"
+#include "objrecon/synth/shading.hpp"
 #include "objrecon/core/camera.hpp"
 
 namespace objrecon::synth {
 namespace {
 
-constexpr double kPhase = 0.2713;
-
-using detail::floor_i64;
-
-/// A material with its period inverted, and the camera -> object transform of its object.
-struct Surface {
-  const Material* m = nullptr;
-  double inv_period = 0;
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-};
-
-/// Albedo of the surface at camera-frame point X.
-Rgb8 texture(const Surface& s, const Eigen::Vector3d& X) {
-  const Material& m = *s.m;
-  if (m.pattern == Pattern::Plain) return m.base;
-  const Eigen::Vector3d p = s.R * X + s.t;
-  switch (m.pattern) {
-    case Pattern::Plain:
-      break;
-    // The cell boundaries are offset by kPhase periods so that a face lying in a coordinate plane
-    // (the table top at z = 0) never straddles one because of rounding.
-    case Pattern::Bands:
-      return (floor_i64(p.z() * s.inv_period + kPhase) & 1) ? m.accent : m.base;
-    case Pattern::Checker: {
-      const std::int64_t k = floor_i64(p.x() * s.inv_period + kPhase) + floor_i64(p.y() * s.inv_period + kPhase) +
-                     floor_i64(p.z() * s.inv_period + kPhase);
-      return (k & 1) ? m.accent : m.base;
-    }
-    case Pattern::Label:
-      return p.z() >= m.label_z0 && p.z() < m.label_z1 ? m.accent : m.base;
-  }
-  return m.base;
-}
+using detail::make_surface;
+using detail::pattern_albedo;
+using detail::Surface;
 
 /// Lambertian shading, one directional light plus ambient: albedo (ambient + (1 - ambient) max(0, n.l)).
 ColorImage shade(const Scene& scene, const Eigen::Isometry3d& T_cam_world, const RenderResult& view,
                  const std::vector<RenderObject>& objs) {
   const Intrinsics& K = scene.K;
   std::vector<Surface> surf(objs.size());
-  for (std::size_t i = 0; i < objs.size(); ++i) {
-    const Eigen::Isometry3d T_obj_cam = objs[i].T_cam_obj.inverse();
-    surf[i] = {&scene.objects[i].material, 1.0 / scene.objects[i].material.period_m, T_obj_cam.linear(),
-               T_obj_cam.translation()};
-  }
+  for (std::size_t i = 0; i < objs.size(); ++i) surf[i] = make_surface(scene.objects[i].material, objs[i].T_cam_obj);
   const Eigen::Vector3d light = T_cam_world.linear() * scene.light_world.normalized();
   const double ambient = std::clamp(scene.ambient, 0.0, 1.0);
   ColorImage out(view.depth.width, view.depth.height, Rgb8{38, 40, 46});
@@ -70,7 +36,7 @@ ColorImage shade(const Scene& scene, const Eigen::Isometry3d& T_cam_world, const
       if (n.dot(X) > 0) n = -n;  // a back face: shade the side the camera sees
       const double f = ambient + (1 - ambient) * std::max(0.0, n.dot(light));
       const auto g = static_cast<unsigned>(f * 256 + 0.5);  // 8.8 fixed point, <= 256
-      const Rgb8 a = texture(surf[id - 1], X);
+      const Rgb8 a = pattern_albedo(surf[id - 1], X);
       out.data[k] = {static_cast<std::uint8_t>((a.r * g + 128) >> 8), static_cast<std::uint8_t>((a.g * g + 128) >> 8),
                      static_cast<std::uint8_t>((a.b * g + 128) >> 8)};
     }
@@ -129,7 +95,12 @@ SynthFrame render_frame(const Scene& scene, std::size_t index, const SensorParam
   SynthFrame f;
   f.K = scene.K;
   f.T_cam_world = scene.T_cam_world[index];
-  f.color = shade(scene, f.T_cam_world, view, objs);
+  if (scene.shading == Shading::Lambert) {
+    f.color = shade(scene, f.T_cam_world, view, objs);
+  } else {
+    Rng colour_rng(mix_seed(seed, 0x636f6c6f7572ULL + index));
+    f.color = shade_blinn_phong(scene, f.T_cam_world, view, objs, colour_rng);
+  }
   f.label = LabelImage(scene.width, scene.height, 0);
   for (std::size_t k = 0; k < view.owner.size(); ++k) {
     const std::uint16_t id = view.owner.data[k];

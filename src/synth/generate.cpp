@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cstdio>
 #include <exception>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -71,12 +72,104 @@ void write_models(const fs::path& dir, const Scene& scene) {
   }
 }
 
+/// Runs job(i) for every frame i < total on `threads` threads (the calling one included),
+/// reporting progress after each; the first exception stops the others and is rethrown.
+void for_each_frame(std::size_t total, int threads, const SynthProgress& progress,
+                    const std::function<void(std::size_t)>& job) {
+  std::atomic<std::size_t> next{0};
+  std::size_t done = 0;
+  std::mutex mutex;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (std::size_t i = next++; i < total; i = next++) {
+      try {
+        job(i);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+        next = total;
+        return;
+      }
+      const std::lock_guard<std::mutex> lock(mutex);
+      ++done;
+      if (progress && !error) progress(done, total);
+    }
+  };
+  const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), total));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < n; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// Class names by id; entry 0 is "".
+std::vector<std::string> class_names(const std::vector<TexturedModel>& models) {
+  std::vector<std::string> names{""};
+  for (const auto& m : models) names.push_back(m.name);
+  return names;
+}
+
+std::string train_json(const SynthParams& params, const std::vector<TexturedModel>& models) {
+  using nlohmann::json;
+  const TrainLayoutParams& t = params.train;
+  json j;
+  j["generator"] = "objrecon synth";
+  j["layout"] = to_string(params.layout);
+  j["seed"] = t.seed;
+  j["frames"] = t.frames;
+  j["frames_per_layout"] = t.frames_per_layout;
+  j["objects"] = {t.objects_min, t.objects_max};
+  j["distractors"] = {t.distractors_min, t.distractors_max};
+  j["stack_share"] = t.stack_share;
+  j["upright_share"] = t.upright_share;
+  j["distance_m"] = {t.distance_min_m, t.distance_max_m};
+  j["elevation_deg"] = {t.elevation_min_deg, t.elevation_max_deg};
+  j["models_textured_dir"] = t.models_dir.string();
+  j["sensor"] = to_string(params.sensor.kind);
+  j["factor_depth"] = kFactorDepth;
+  j["class_names"] = class_names(models);
+  j["intrinsics"] = {{"fx", t.K.fx}, {"fy", t.K.fy}, {"cx", t.K.cx}, {"cy", t.K.cy},
+                     {"width", t.width}, {"height", t.height}};
+  return j.dump(2) + "\n";
+}
+
+SynthSummary generate_train(const SynthParams& params, const SynthProgress& progress) {
+  const std::vector<TexturedModel> models = load_textured_models(params.train.models_dir, params.threads);
+  prepare(params.out_dir);
+  io::write_text_atomic(params.out_dir / "synth.json", train_json(params, models));
+  for (const auto& m : models) {  // every class, so that class id i = i-th sorted folder here too
+    const fs::path folder = params.out_dir / "models" / m.name;
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) throw io::IoError(folder.string() + ": cannot create folder (" + ec.message() + ")");
+    io::write_bytes_atomic(folder / "textured_simple.obj", io::read_file_bytes(m.obj_path));
+  }
+  const auto total = static_cast<std::size_t>(params.train.frames);
+  for_each_frame(total, params.threads, progress, [&](std::size_t i) {
+    write_frame(params.out_dir, frame_id(i), render_train_frame(models, params, i));
+  });
+  return {total, class_names(models), params.out_dir};
+}
+
 }  // namespace
+
+Layout parse_layout(const std::string& s) {
+  if (s == "tabletop") return Layout::Tabletop;
+  if (s == "ycb-train") return Layout::YcbTrain;
+  throw std::invalid_argument("unknown layout '" + s + "' (expected tabletop or ycb-train)");
+}
+
+std::string to_string(Layout l) { return l == Layout::Tabletop ? "tabletop" : "ycb-train"; }
 
 void SynthParams::validate() const {
   if (out_dir.empty()) throw std::invalid_argument("SynthParams: out_dir is empty");
   if (threads < 1) throw std::invalid_argument("SynthParams: threads must be >= 1");
-  scene.validate();
+  if (layout == Layout::Tabletop) {
+    scene.validate();
+  } else {
+    train.validate();
+  }
   sensor.validate();
 }
 
@@ -124,40 +217,31 @@ std::string synth_json(const SynthParams& params, const Scene& scene) {
 
 SynthSummary generate(const SynthParams& params, const SynthProgress& progress) {
   params.validate();
+  if (params.layout == Layout::YcbTrain) return generate_train(params, progress);
   const Scene scene = build_scene(params.scene);
   prepare(params.out_dir);
   // First, so that an interrupted run leaves a folder that the next run may reuse.
   io::write_text_atomic(params.out_dir / "synth.json", synth_json(params, scene));
   write_models(params.out_dir, scene);
-
   const std::size_t total = scene.T_cam_world.size();
-  std::atomic<std::size_t> next{0};
-  std::size_t done = 0;
-  std::mutex mutex;
-  std::exception_ptr error;
-  auto work = [&] {
-    for (std::size_t i = next++; i < total; i = next++) {
-      try {
-        const SynthFrame f = render_frame(scene, i, params.sensor, params.scene.seed);
-        write_frame(params.out_dir, frame_id(i), f);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        next = total;
-        return;
-      }
-      const std::lock_guard<std::mutex> lock(mutex);
-      ++done;
-      if (progress && !error) progress(done, total);
-    }
-  };
-  const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(params.threads), total));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < n; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  for_each_frame(total, params.threads, progress, [&](std::size_t i) {
+    write_frame(params.out_dir, frame_id(i), render_frame(scene, i, params.sensor, params.scene.seed));
+  });
   return {total, scene.class_names(), params.out_dir};
+}
+
+SynthFrame render_train_frame(const std::vector<TexturedModel>& models, const SynthParams& params, std::size_t index) {
+  const std::size_t per = static_cast<std::size_t>(params.train.frames_per_layout);
+  const Scene scene = build_train_scene(models, params.train, index / per);
+  SynthFrame f = render_frame(scene, index % per, params.sensor, mix_seed(params.train.seed, index));
+  std::vector<char> visible(256, 0);
+  for (const std::uint16_t c : f.label.data) visible[c & 255] = 1;
+  std::vector<ObjectPose> kept;
+  for (const auto& p : f.poses) {
+    if (visible[static_cast<std::size_t>(p.class_id) & 255]) kept.push_back(p);
+  }
+  f.poses = std::move(kept);
+  return f;
 }
 
 }  // namespace objrecon::synth

@@ -45,6 +45,44 @@ TEST(ReadObj, CornerFormsNegativeIndicesAndFans) {
     EXPECT_EQ(m.faces[i], expected[i]) << "face " << i;
 }
 
+TEST(ReadObj, TextureCoordinatesPerFaceCorner) {
+  TempDir tmp;
+  write_bytes(tmp / "uv.obj",
+              "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+              "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1 0\nvt 0.25 0.75\n"  // vt with an optional w
+              "f 1/1/1 2/2/1 3/3/1\n"
+              "f 4/5 3/3 2/-4 1/-5\n");  // quad -> fan; negative vt indices count back
+  const TriangleMesh m = read_obj(tmp / "uv.obj");
+  ASSERT_TRUE(m.has_uvs());
+  ASSERT_EQ(m.uvs.size(), 5u);
+  EXPECT_EQ(m.uvs[4], Eigen::Vector2f(0.25f, 0.75f));
+  const std::vector<Eigen::Vector3i> faces = {{0, 1, 2}, {3, 2, 1}, {3, 1, 0}};
+  const std::vector<Eigen::Vector3i> uv_faces = {{0, 1, 2}, {4, 2, 1}, {4, 1, 0}};
+  EXPECT_EQ(m.faces, faces);
+  EXPECT_EQ(m.face_uvs, uv_faces);
+  EXPECT_EQ(transformed(m, Eigen::Isometry3d::Identity()).face_uvs, uv_faces) << "transformed keeps the UVs";
+  // A corner without a texture index: no UVs at all (the geometry is still read).
+  write_bytes(tmp / "mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\nf 1 2 3\n");
+  const TriangleMesh mixed = read_obj(tmp / "mixed.obj");
+  EXPECT_EQ(mixed.faces.size(), 2u);
+  EXPECT_FALSE(mixed.has_uvs());
+  EXPECT_TRUE(mixed.uvs.empty());
+  write_bytes(tmp / "bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n");
+  EXPECT_CONTAINS(io_error([&] { (void)read_obj(tmp / "bad.obj"); }), ":5: texture index 2 is beyond the 1 texture");
+  write_bytes(tmp / "bad2.obj", "v 0 0 0\nvt 0 x\n");
+  EXPECT_CONTAINS(io_error([&] { (void)read_obj(tmp / "bad2.obj"); }), ":2: bad texture coordinate 'x'");
+}
+
+TEST(ReadObj, RealTexturedModelHasAUvPerCorner) {
+  OBJRECON_REQUIRE_DATA("ycbv/models-textured/003_cracker_box/textured.obj");
+  const TriangleMesh m = read_obj(objrecon::testing::data_dir() / "ycbv/models-textured/003_cracker_box/textured.obj");
+  EXPECT_EQ(m.vertices.size(), 8194u);  // the file's header
+  EXPECT_EQ(m.faces.size(), 16384u);
+  ASSERT_TRUE(m.has_uvs());
+  EXPECT_EQ(m.uvs.size(), 8411u);  // grep -c '^vt '
+  for (const auto& f : m.face_uvs) ASSERT_TRUE((f.array() >= 0).all() && (f.array() < 8411).all());
+}
+
 TEST(ReadObj, ForwardReferenceWithinFileIsAllowed) {
   TempDir tmp;
   write_bytes(tmp / "f.obj", "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");

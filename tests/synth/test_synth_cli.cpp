@@ -4,6 +4,7 @@
 #include "cmd_synth.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "synth/synth_fixtures.hpp"
+#include "test_data.hpp"
 
 using objrecon::app::run_synth_command;
 using objrecon::app::SynthCliOptions;
@@ -39,4 +40,34 @@ TEST(SynthCli, WritesARecordingAndReportsErrorsOnOneLine) {
     EXPECT_NE(err.find(bad.second), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   }
+}
+
+TEST(SynthCli, YcbTrainLayoutNeedsItsModelsFolderAndWritesEveryClass) {
+  TempDir tmp;
+  SynthCliOptions o;
+  o.out = (tmp.path() / "train").string();
+  o.layout = "ycb-train";
+  o.frames = 1;
+  for (const auto& bad : {std::pair<std::string, std::string>{"", "models_dir"},
+                          {"/nonexistent/models-textured", "textured models folder does not exist"},
+                          {"layout", "unknown layout 'grid'"}}) {
+    SynthCliOptions b = o;
+    b.models_textured = bad.first;
+    if (bad.first == "layout") b.layout = "grid";
+    ::testing::internal::CaptureStderr();
+    EXPECT_EQ(run_synth_command(b), 1);
+    const std::string err = ::testing::internal::GetCapturedStderr();
+    EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
+    EXPECT_NE(err.find(bad.second), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  OBJRECON_REQUIRE_DATA("ycbv/models-textured");
+  o.models_textured = (objrecon::testing::data_dir() / "ycbv/models-textured").string();
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(run_synth_command(o), 0);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("wrote 1 frames with 21 classes"), std::string::npos) << log;
+  objrecon::io::SourceOptions so;
+  so.path = o.out;
+  EXPECT_EQ(objrecon::io::open_source(so)->size(), std::optional<std::size_t>(1));
 }

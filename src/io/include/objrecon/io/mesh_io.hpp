@@ -7,11 +7,13 @@
 
 namespace objrecon::io {
 
-/// Reads the `v` and `f` lines of an OBJ file (other lines are ignored). Face corners may be
-/// `a`, `a/b`, `a/b/c` or `a//c`; only the vertex index `a` is used. Indices are 1-based, negative
-/// ones count back from the last vertex read so far. Polygons are triangulated as fans (a b c,
+/// Reads the `v`, `vt` and `f` lines of an OBJ file (other lines are ignored). Face corners may
+/// be `a`, `a/b`, `a/b/c` or `a//c`: vertex index `a` and texture index `b` (normals are
+/// ignored). When every corner has a texture index, the mesh gets `uvs` and `face_uvs`;
+/// otherwise both stay empty. Indices are 1-based, negative ones count back from the last
+/// vertex (texture coordinate) read so far. Polygons are triangulated as fans (a b c,
 /// a c d, ...). Throws IoError naming the file and line for a bad number, a face with fewer than
-/// three corners or an index outside the vertex list, and for a file without faces.
+/// three corners or an index outside the vertex (texture coordinate) list, and for a file without faces.
 [[nodiscard]] TriangleMesh read_obj(const std::filesystem::path& path);
 
 }  // namespace objrecon::io

@@ -10,12 +10,21 @@
 
 #include "objrecon/synth/frame.hpp"
 #include "objrecon/synth/scene.hpp"
+#include "objrecon/synth/ycb_train.hpp"
 
 namespace objrecon::synth {
 
+/// Tabletop: one scene (SceneParams), a camera path over it. YcbTrain: every frame (or every
+/// frames_per_layout frames) a new scene of textured YCB models (TrainLayoutParams).
+enum class Layout { Tabletop, YcbTrain };
+[[nodiscard]] Layout parse_layout(const std::string& s);  ///< "tabletop|ycb-train"; throws.
+[[nodiscard]] std::string to_string(Layout l);
+
 struct SynthParams {
   std::filesystem::path out_dir;  ///< Created if missing; see generate() for a non-empty one.
-  SceneParams scene;
+  Layout layout = Layout::Tabletop;
+  SceneParams scene;              ///< Tabletop layout.
+  TrainLayoutParams train;        ///< YcbTrain layout.
   SensorParams sensor;
   int threads = 1;                ///< Frames rendered at once, >= 1. Output does not depend on it.
   void validate() const;          ///< Throws std::invalid_argument.
@@ -36,8 +45,14 @@ using SynthProgress = std::function<void(std::size_t done, std::size_t total)>;
 /// path) for a folder that cannot be used or a file that cannot be written.
 [[nodiscard]] SynthSummary generate(const SynthParams& params, const SynthProgress& progress = {});
 
-/// synth.json: the parameters and class names, as written by generate().
+/// synth.json: the parameters and class names, as written by generate() (tabletop layout).
 [[nodiscard]] std::string synth_json(const SynthParams& params, const Scene& scene);
+
+/// One frame of the YcbTrain layout: frame `index` of build_train_scene's layout
+/// index / frames_per_layout, rendered with its sensor noise seeded from (seed, index); poses
+/// of objects with no visible pixel are dropped.
+[[nodiscard]] SynthFrame render_train_frame(const std::vector<TexturedModel>& models, const SynthParams& params,
+                                            std::size_t index);
 
 /// Frame stem of frame `index`: six digits, "000000".
 [[nodiscard]] std::string frame_id(std::size_t index);

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ enum class Pattern : std::uint8_t {
   Bands,    ///< accent where floor(z / period + 0.2713) is odd: hoops, stripes.
   Checker,  ///< accent where the sum of floor(c / period + 0.2713) over x, y, z is odd.
   Label,    ///< accent where label_z0 <= z < label_z1: a printed label band.
+  Noise,    ///< base-accent mix by value noise of cells of period and period / 4: carpet, stone.
 };
 
 struct Material {
@@ -27,6 +29,36 @@ struct Material {
   double period_m = 0.02;                ///< Bands / Checker period, metres.
   double label_z0 = 0, label_z1 = 0;     ///< Label band, metres (object z).
   double ir_albedo = 0.5;                ///< Near-infrared reflectance in [0, 1].
+  /// UV texture (RGB, looked up bilinearly through the mesh's face_uvs); when set it replaces
+  /// the pattern. Shared: the textured models are loaded once.
+  std::shared_ptr<const ColorImage> texture;
+  double specular = 0;    ///< Blinn-Phong shading only: specular strength, [0, 1].
+  double shininess = 32;  ///< Blinn-Phong shading only: exponent of (n . h).
+};
+
+/// How render_frame colours the pixels.
+enum class Shading : std::uint8_t {
+  Lambert,     ///< albedo (ambient + (1 - ambient) max(0, n.l)), flat face normals (tabletop).
+  BlinnPhong,  ///< Scene::lighting: coloured light, specular term, smooth normals on UV-textured meshes,
+               ///< shadows, exposure, blur, tone curve, noise.
+};
+
+/// Light and camera response of the Blinn-Phong shading (all colours linear, 1 = full scale):
+/// c = gain * (albedo * (ambient + light max(0, n.l)) + specular light max(0, n.h)^shininess)
+/// (direct light times the shadow visibility), blurred by blur_sigma_px, through the tone curve
+/// gamma, + N(0, noise_sigma); albedo = the texel or pattern colour / 255.
+struct Lighting {
+  Eigen::Vector3d light{1, 1, 1};         ///< Directional light colour and strength, per channel.
+  Eigen::Vector3d ambient{0.3, 0.3, 0.3};  ///< Ambient light, per channel.
+  Eigen::Vector3d gain{1, 1, 1};          ///< Exposure x white balance, per channel.
+  double blur_sigma_px = 0;               ///< Gaussian blur of the shaded image (lens, demosaicing), px; 0 = none.
+  double gamma = 1;                       ///< Tone curve after the blur: 255 (c / 255)^(1 / gamma), > 0; 1 = none.
+  double noise_sigma = 0;                 ///< Per-pixel, per-channel Gaussian noise after the blur, 8-bit levels.
+  /// Share of the directional light (diffuse and specular) blocked in the shadow of objects
+  /// with casts_shadow, [0, 1]; 0 = no shadows (and no shadow map is rendered).
+  double shadow = 0;
+  double shadow_softness = 1.5;  ///< Shadow-map filter radius, shadow-map texels (> 0): penumbra width.
+  Rgb8 background{38, 40, 46};            ///< Pixels that see no surface.
 };
 
 struct SceneObject {
@@ -36,18 +68,23 @@ struct SceneObject {
   int class_id = 0;        ///< 1-based class id of a labelled object; 0 = table, wall, clutter.
   std::string class_name;  ///< Folder name under models/ (labelled objects only).
   std::string kind;        ///< "box", "bottle", ..., "table", "wall", "clutter", "model".
+  bool casts_shadow = true;  ///< Blinn-Phong shading with shadows: whether it shadows others.
+  /// Coarse stand-in for `mesh` in the shadow map (object frame); null = `mesh` itself.
+  std::shared_ptr<const TriangleMesh> shadow_mesh;
   std::filesystem::path source_model;  ///< The OBJ it was read from (YCB models), else empty.
 };
 
 /// World frame: z up, table top on z = 0, the camera looks roughly along +y.
 struct Scene {
-  /// Labelled objects first, by class id (class_id == index + 1), then the unlabelled ones.
+  /// Labelled objects first (tabletop: by class id, class_id == index + 1), then the unlabelled ones.
   std::vector<SceneObject> objects;
   std::vector<Eigen::Isometry3d> T_cam_world;  ///< Per frame: world -> colour camera.
   Intrinsics K;                                ///< Colour camera (the registered depth too).
   int width = 640, height = 480;
   Eigen::Vector3d light_world{-0.35, -0.55, 1.0};  ///< Direction towards the light (normalised on use).
   double ambient = 0.3;                            ///< Ambient share of the shading, [0, 1].
+  Shading shading = Shading::Lambert;
+  Lighting lighting;  ///< Used by Shading::BlinnPhong.
   /// Class names by id; entry 0 is "".
   [[nodiscard]] std::vector<std::string> class_names() const;
   [[nodiscard]] std::size_t labelled() const;  ///< Number of objects with class_id > 0.
