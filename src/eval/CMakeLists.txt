@@ -8,6 +8,8 @@ add_library(objrecon_eval
   report.cpp
   evaluate.cpp
   plots.cpp
+  segmentation.cpp
+  segmentation_report.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
 target_include_directories(objrecon_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

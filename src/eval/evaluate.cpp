@@ -10,6 +10,7 @@
 
 #include "objrecon/eval/distance_transform.hpp"
 #include "objrecon/eval/recon_reader.hpp"
+#include "objrecon/eval/segmentation.hpp"
 #include "objrecon/io/mesh_io.hpp"
 
 namespace objrecon::eval {
@@ -130,7 +131,8 @@ ObjectRow mean_row(const std::vector<ObjectRow>& rows) {
 
 /// Evaluates one frame into the per-class accumulators and the report's frame rows.
 void evaluate_frame(const Frame& frame, const ReconFrame& rec, ModelCache& models, const EvalParams& params,
-                    std::map<std::uint16_t, ObjectAcc>& acc, EvalReport& report) {
+                    std::map<std::uint16_t, ObjectAcc>& acc, EvalReport& report,
+                    std::vector<FrameOverlaps>& overlaps) {
   const LabelImage& label = *frame.gt_label;
   const int W = label.width, H = label.height;
   std::vector<const TriangleMesh*> meshes;
@@ -151,6 +153,7 @@ void evaluate_frame(const Frame& frame, const ReconFrame& rec, ModelCache& model
   std::sort(classes.begin(), classes.end());
   const Matching matching = match_instances(rec.instances, label, classes, params.match_iou);
   report.unmatched_predictions += matching.unmatched_predictions;
+  overlaps.push_back(frame_overlaps(frame.id, rec.instances, rec.meta, label, classes));
 
   for (const Match& m : matching.objects) {
     ObjectAcc& a = acc[m.class_id];
@@ -245,6 +248,7 @@ EvalReport evaluate(const io::SourceOptions& scene, const std::filesystem::path&
   report.params = params;
   std::map<std::uint16_t, ObjectAcc> acc;
   std::map<std::string, MeanAcc> frame_ms;
+  std::vector<FrameOverlaps> overlaps;
   std::size_t done = 0;
   while (auto frame = source->next()) {
     if (!has_recon_frame(recon_dir, frame->id)) {
@@ -254,7 +258,7 @@ EvalReport evaluate(const io::SourceOptions& scene, const std::filesystem::path&
         throw std::invalid_argument(frame->source + ": frame " + frame->id + " has no ground-truth labels / poses");
       }
       const ReconFrame rec = read_recon_frame(recon_dir, frame->id, frame->gt_label->width, frame->gt_label->height);
-      evaluate_frame(*frame, rec, models, params, acc, report);
+      evaluate_frame(*frame, rec, models, params, acc, report, overlaps);
       for (const auto& [key, v] : rec.stage_ms) frame_ms[key].add(v);
       ++report.frames_evaluated;
     }
@@ -267,6 +271,9 @@ EvalReport evaluate(const io::SourceOptions& scene, const std::filesystem::path&
   for (const auto& [c, a] : acc) report.objects.push_back(finish(c, models.name(c), a, params));
   report.mean = mean_row(report.objects);
   for (const auto& [key, m] : frame_ms) report.stage_ms[key] = m.mean();
+  SegmentationParams seg;
+  seg.match_iou = params.match_iou;
+  report.segmentation = evaluate_segmentation(overlaps, seg, source->class_names());
   return report;
 }
 

@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "segmentation_json.hpp"
+
 namespace objrecon::eval {
 
 namespace {
@@ -95,6 +97,7 @@ std::string EvalReport::to_markdown() const {
      << " px of the contour, L_gt >= " << fmt(params.min_gt_length_m * 1000, 0) << " mm); points: " << mean.points
      << "; unmatched predictions: " << unmatched_predictions << " (match at IoU >= " << fmt(params.match_iou, 2)
      << "); coverage radius " << fmt(params.coverage_radius_px, 1) << " px.\n";
+  os << segmentation.to_markdown();
   return os.str();
 }
 
@@ -119,6 +122,7 @@ std::string EvalReport::to_json() const {
   json t = json::object();
   for (const auto& [k, v] : stage_ms) t[k] = num(v);
   j["stage_ms"] = t;
+  j["segmentation"] = segmentation_json(segmentation);
   j["histograms"] = {{"p2s_mm", hist_json(p2s_hist_mm)}, {"seg_rel_pct", hist_json(seg_rel_hist_pct)}};
   j["frames"] = json::array();
   for (const auto& f : per_frame) {

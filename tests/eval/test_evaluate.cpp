@@ -30,8 +30,9 @@ io::SourceOptions scene() {
 
 /// Writes FID.{ply,json} and FID-instances.png for the first `frames` frames: one instance per
 /// object (id 20 + i) covering its z-buffer pixels with GT points scaled by `scale` about the
-/// camera centre, plus an 8x8 blob (id 99) on the background that matches nothing.
-void write_fake_recon(const fs::path& dir, std::size_t frames, float scale) {
+/// camera centre, plus an 8x8 blob (id 99, not in FID.json) on the background that matches
+/// nothing. The instances have class id 0 and score 1, or their GT class with `with_classes`.
+void write_fake_recon(const fs::path& dir, std::size_t frames, float scale, bool with_classes = false) {
   auto src = io::open_source(scene());
   const auto names = src->class_names();
   for (std::size_t f = 0; f < frames; ++f) {
@@ -62,7 +63,8 @@ void write_fake_recon(const fs::path& dir, std::size_t frames, float scale) {
           pts.push_back(p);
         }
       }
-      meta["instances"].push_back({{"id", id}, {"class_id", 0}, {"class_name", ""}, {"score", 1.0},
+      const int class_id = with_classes ? fr.gt_poses[i].class_id : 0;
+      meta["instances"].push_back({{"id", id}, {"class_id", class_id}, {"class_name", ""}, {"score", 1.0},
                                    {"bbox", {0, 0, 1, 1}}, {"w", 100 + i}, {"k", 20}, {"kept", 18},
                                    {"dropped", 2}});
     }
@@ -153,6 +155,38 @@ TEST(EvaluateRealData, ScaledPointsGiveThatRelativeSegmentError) {
     EXPECT_EQ(o.coverage_pct, 100.0);
   }
   EXPECT_NEAR(r.mean.seg_rel_pct, 2.0, 1e-3);
+}
+
+TEST(EvaluateRealData, SegmentationMetricsOfZBufferMasks) {
+  OBJRECON_REQUIRE_DATA("ycbv/0001");
+  for (const bool with_classes : {false, true}) {
+    SCOPED_TRACE(with_classes ? "with classes" : "class-agnostic");
+    const TempDir tmp(with_classes ? "seg-classes" : "seg");
+    write_fake_recon(tmp.path(), 2, 1.0f, with_classes);
+    const EvalReport r = evaluate(scene(), tmp.path(), default_params());
+    const SegmentationReport& s = r.segmentation;
+    ASSERT_EQ(s.frames.size(), 2u);
+    EXPECT_EQ(s.frames[0].frame_id, "000001");
+    EXPECT_EQ(s.totals.gt_objects, 8u);
+    EXPECT_EQ(s.totals.predictions, 10u);  // 4 objects and the blob, twice
+    EXPECT_EQ(s.totals.matched, 8u);
+    EXPECT_DOUBLE_EQ(s.totals.precision(), 0.8);
+    EXPECT_DOUBLE_EQ(s.totals.recall(), 1.0);
+    // Every object is in both frames: the pooled mean is the mean of the per-object iou column.
+    EXPECT_NEAR(s.totals.mean_iou_all(), r.mean.iou, 1e-12);
+    EXPECT_NEAR(s.totals.mean_iou_matched(), r.mean.iou, 1e-12);
+    EXPECT_GT(s.totals.mean_iou_all(), 0.95);  // z-buffer masks vs label.png
+    EXPECT_LT(s.totals.mean_iou_all(), 1.0);
+    EXPECT_EQ(s.class_agnostic, !with_classes);
+    EXPECT_EQ(s.totals.class_correct, with_classes ? 8u : 0u);
+    EXPECT_DOUBLE_EQ(s.ap.ap, with_classes ? 1.0 : 0.0);
+    ASSERT_EQ(s.ap.classes.size(), 4u);
+    EXPECT_EQ(s.ap.classes[0].name, "002_master_chef_can");
+    EXPECT_DOUBLE_EQ(s.ap_agnostic.ap, 1.0);  // the blob has no score: ranked after the 8 objects
+    const auto j = nlohmann::json::parse(r.to_json());
+    EXPECT_EQ(j.at("segmentation").at("frames").size(), 2u);
+    EXPECT_NE(r.to_markdown().find("## Segmentation"), std::string::npos);
+  }
 }
 
 TEST(EvaluateRealData, BadInputsThrowWithTheFileName) {

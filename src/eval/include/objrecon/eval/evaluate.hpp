@@ -30,6 +30,9 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 ///  - point-to-surface distance of all its output points to the posed mesh;
 ///  - coverage of the object's z-buffer pixels by its output pixels.
 /// Per object these are pooled over frames; EvalReport::mean averages over objects.
+/// EvalReport::segmentation holds the instance-segmentation metrics of the same frames
+/// (segmentation.hpp: frame_overlaps of FID-instances.png with the same GT objects, matched at
+/// params.match_iou).
 ///
 /// Throws std::invalid_argument for bad params or a scene without ground truth / models, a
 /// std::runtime_error when no frame of the scene has a reconstruction, and io::IoError naming

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "objrecon/eval/metrics.hpp"
+#include "objrecon/eval/segmentation.hpp"
 
 namespace objrecon::eval {
 
@@ -64,9 +65,13 @@ struct EvalReport {
   Histogram p2s_hist_mm{0.0, 0.5, 40};
   /// e_j of Eq. (15) of every measured segment, % (0-30 %, 1 % bins).
   Histogram seg_rel_hist_pct{0.0, 1.0, 30};
+  /// Instance-segmentation metrics of the predicted masks (segmentation.hpp), matched at
+  /// EvalParams::match_iou.
+  SegmentationReport segmentation;
 
   /// Table in the form of Table 4, one row per object and a Mean row, then a summary line.
-  /// Stage times shown: segment, vjtr and bcc_drop (all stages are in to_json).
+  /// Stage times shown: segment, vjtr and bcc_drop (all stages are in to_json). Then the
+  /// "Segmentation" section (SegmentationReport::to_markdown), when there is one.
   [[nodiscard]] std::string to_markdown() const;
   /// Everything above as a JSON document (NaN -> null).
   [[nodiscard]] std::string to_json() const;
