@@ -13,3 +13,6 @@ add_executable(objrecon
 target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objrecon::synth objrecon::io objrecon::segment
                       CLI11::CLI11 objrecon_warnings)
 target_link_libraries(objrecon PRIVATE objrecon::viz objrecon::io_live)
+# --segmenter yolact: the DNN segmenter; the shipped model is looked up in the source tree too.
+target_link_libraries(objrecon PRIVATE objrecon::segment_dnn objrecon_opencv_dnn)
+target_compile_definitions(objrecon PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

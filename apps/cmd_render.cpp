@@ -4,6 +4,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "objrecon/core/reconstruct.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/io/image_io.hpp"
 #include "objrecon/viz/offscreen.hpp"
@@ -38,7 +39,14 @@ int run_render_command(const RenderCliOptions& o) {
     source->seek(o.frame);
     const auto frame = source->next();
     if (!frame) throw std::out_of_range(o.input + ": no frame " + std::to_string(o.frame));
-    const viz::VizScene scene = viz::load_recon_frame(o.recon, *frame);
+    viz::VizScene scene;
+    if (!o.recon.empty()) {
+      scene = viz::load_recon_frame(o.recon, *frame);
+    } else {  // segment and reconstruct this frame with the default pipeline parameters
+      const ReconstructParams params;
+      const auto seg = make_segmenter(o.segmenter, *source, params.threads);
+      scene = viz::scene_from_reconstruction(*frame, reconstruct(*frame, seg->segment(*frame), params));
+    }
     const viz::Layout lay = viz::layout_for(scene.image.width, scene.image.height, d.show_image, w, h);
     d.camera = viz::camera_for(view, scene, static_cast<float>(lay.view_w) / static_cast<float>(h));
     d.overlay = {"FRAME " + scene.frame_id, std::to_string(scene.objects.size()) + " OBJECTS  " +

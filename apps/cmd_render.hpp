@@ -4,11 +4,14 @@
 #include <cstddef>
 #include <string>
 
+#include "segmenters.hpp"
+
 namespace objrecon::app {
 
 struct RenderCliOptions {
   std::string input;            ///< The recording that was reconstructed (for the colour image).
-  std::string recon;            ///< Output folder of `objrecon run` (FID.ply, FID.json).
+  std::string recon;            ///< Output folder of `objrecon run` (FID.ply, FID.json); empty = reconstruct the frame now.
+  SegmenterOptions segmenter;   ///< Without --recon: the segmenter (default geometric) for the frame.
   std::string out;              ///< PNG to write.
   std::string format = "auto";  ///< auto|ycbv|tum|folder.
   std::string view = "orbit";   ///< front|top|orbit.

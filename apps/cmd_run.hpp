@@ -5,13 +5,14 @@
 #include <string>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "segmenters.hpp"
 
 namespace objrecon::app {
 
 struct RunCliOptions {
   std::string input;
   std::string format = "auto";
-  std::string segmenter = "geometric";
+  SegmenterOptions segmenter;  ///< --segmenter, --model, --score-threshold.
   std::string out = "objrecon-out";
   std::string tum_intrinsics;
   double depth_scale = 1000.0;

@@ -5,13 +5,14 @@
 #include <string>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "segmenters.hpp"
 
 namespace objrecon::app {
 
 struct ViewCliOptions {
   std::string input;               ///< A recording, "live" or "fake:PATH".
   std::string format = "auto";
-  std::string segmenter = "geometric";  ///< geometric|ground-truth.
+  SegmenterOptions segmenter;      ///< --segmenter geometric|ground-truth|yolact, --model, --score-threshold.
   std::string colors = "true";     ///< true|instance.
   std::string view = "orbit";      ///< front|top|orbit (V cycles them).
   std::string size = "1600x900";   ///< Window WxH.

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   auto* r = app.add_subcommand("run", "Reconstruct every object of every frame of a recording");
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();
   r->add_option("--format", run.format, "auto|ycbv|tum|folder")->capture_default_str();
-  r->add_option("--segmenter", run.segmenter, "geometric|ground-truth")->capture_default_str();
+  app::add_segmenter_options(*r, run.segmenter);
   r->add_option("--points", points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
   r->add_option("--stride", run.recon.vjtr.stride, "Stride selection: k = w / stride")->capture_default_str();
   r->add_option("--depth", depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface")->capture_default_str();
@@ -76,7 +76,9 @@ int main(int argc, char** argv) {
   app::RenderCliOptions rd;
   auto* rn = app.add_subcommand("render", "Headless (OSMesa) picture of one frame of a reconstruction");
   rn->add_option("--input", rd.input, "The recording that was reconstructed")->required();
-  rn->add_option("--recon", rd.recon, "Output folder of `objrecon run`")->required();
+  auto* rn_recon = rn->add_option("--recon", rd.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct the frame now)");
+  app::add_segmenter_options(*rn, rd.segmenter);
+  for (const char* o : {"--segmenter", "--model", "--score-threshold"}) rn->get_option(o)->excludes(rn_recon);
   rn->add_option("--out", rd.out, "PNG to write")->required();
   rn->add_option("--view", rd.view, "front|top|orbit")->capture_default_str();
   rn->add_option("--frame", rd.frame, "Frame position in the recording, 0-based")->capture_default_str();
@@ -90,7 +92,7 @@ int main(int argc, char** argv) {
   auto* vi = app.add_subcommand("view", "Interactive viewer; the pipeline runs beside it");
   vi->add_option("--input", vw.input, "Recording, live (Kinect v1) or fake:PATH (30 Hz replay)")->required();
   vi->add_option("--format", vw.format, "auto|ycbv|tum|folder")->capture_default_str();
-  vi->add_option("--segmenter", vw.segmenter, "geometric|ground-truth")->capture_default_str();
+  app::add_segmenter_options(*vi, vw.segmenter);
   vi->add_option("--view", vw.view, "front|top|orbit")->capture_default_str();
   vi->add_option("--colors", vw.colors, "true|instance")->capture_default_str();
   vi->add_option("--size", vw.size, "Window WxH")->capture_default_str();
@@ -121,6 +123,15 @@ int main(int argc, char** argv) {
   sy->add_option("--motion", syn.motion, "static|orbit")->capture_default_str();
   sy->add_option("--models", syn.models, "YCB models folder instead of the built-in shapes");
   sy->add_option("--threads", syn.threads, "Frames rendered at once")->capture_default_str();
+  sy->add_option("--layout", syn.layout, "tabletop (one scene, a camera path) | ycb-train (a new scene of textured YCB models per frame)")
+      ->capture_default_str();
+  sy->add_option("--models-textured", syn.models_textured, "ycb-train: textured YCB models folder (<class>/textured.obj)");
+  sy->add_option("--objects-min", syn.objects_min, "ycb-train: fewest YCB objects per scene")->capture_default_str();
+  sy->add_option("--objects-max", syn.objects_max, "ycb-train: most YCB objects per scene")->capture_default_str();
+  sy->add_option("--distractors-min", syn.distractors_min, "ycb-train: fewest distractor shapes (label 0)")
+      ->capture_default_str();
+  sy->add_option("--distractors-max", syn.distractors_max, "ycb-train: most distractor shapes")->capture_default_str();
+  sy->add_option("--frames-per-layout", syn.frames_per_layout, "ycb-train: camera poses per scene")->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -12,3 +12,6 @@ objrecon_add_bench(bench_bcc_drop SOURCES bench_bcc_drop.cpp LIBS objrecon::core
 objrecon_add_bench(bench_vjtr SOURCES bench_vjtr.cpp LIBS objrecon::core objrecon::io objrecon::segment)
 objrecon_add_bench(bench_synth SOURCES bench_synth.cpp LIBS objrecon::synth)
 objrecon_add_bench(bench_segment SOURCES bench_segment.cpp LIBS objrecon::segment objrecon::io)
+objrecon_add_bench(bench_yolact SOURCES bench_yolact.cpp LIBS objrecon::segment_dnn objrecon::io)
+target_compile_definitions(bench_yolact PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           OBJRECON_PARITY_DIR="${PROJECT_BINARY_DIR}/tests/segment_dnn/parity")
