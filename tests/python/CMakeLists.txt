@@ -1,0 +1,8 @@
+# The Python side of YOLACT++ (training/: model, DCN, post-processing, export, conversion of
+# official checkpoints, data, losses, training loop) under pytest, as one ctest test.
+set(OBJRECON_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with torch, torchvision, onnx, cv2 and pytest")
+add_test(NAME python_training
+         COMMAND ${CMAKE_COMMAND} -DPYTHON=${OBJRECON_PYTHON} -DTESTS=${PROJECT_SOURCE_DIR}/training/tests
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.cmake
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/training)
+set_tests_properties(python_training PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "objrecon-skip:")

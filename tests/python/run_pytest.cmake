@@ -1,0 +1,17 @@
+# Runs pytest on -DTESTS with -DPYTHON. When torch, torchvision, onnx, cv2 or pytest cannot be
+# imported it fails under CI=true and is skipped elsewhere, with the reason.
+execute_process(COMMAND "${PYTHON}" -c "import torch, torchvision, onnx, cv2, numpy, pytest"
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  string(STRIP "${err}" err)
+  set(reason "${PYTHON} cannot import torch, torchvision, onnx, cv2, numpy and pytest (scripts/deps installs them): ${err}")
+  if("$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "${reason}")
+  endif()
+  message("objrecon-skip: ${reason}")
+  return()
+endif()
+execute_process(COMMAND "${PYTHON}" -m pytest -q -p no:cacheprovider "${TESTS}" RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "pytest ${TESTS} failed (exit ${rc})")
+endif()
