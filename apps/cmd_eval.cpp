@@ -10,6 +10,8 @@
 #include "objrecon/eval/evaluate.hpp"
 #include "objrecon/eval/plots.hpp"
 #include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
 
 namespace objrecon::app {
@@ -35,6 +37,20 @@ std::vector<std::pair<std::string, std::string>> parse_compare(const std::vector
   return out;
 }
 
+/// Without --recon: runs the default pipeline with the chosen segmenter into `out`; returns it.
+std::string reconstruct_first(const EvalCliOptions& options, const io::SourceOptions& src) {
+  if (options.out.empty()) throw std::invalid_argument("eval without --recon needs --out (where the reconstruction goes)");
+  auto source = io::open_source(src);
+  const auto seg = make_segmenter(options.segmenter, *source, options.threads);
+  pipeline::RunOptions ro;
+  ro.out_dir = options.out;
+  ro.segmenter_name = seg->name();
+  ProgressBar bar("frames reconstructed (" + seg->name() + ")");
+  (void)pipeline::run(*source, *seg, ro, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
+  bar.finish();
+  return options.out;
+}
+
 /// Legend name of the main reconstruction: its folder name.
 std::string series_name(const std::string& dir) {
   std::filesystem::path p(dir);
@@ -55,10 +71,11 @@ int run_eval_command(const EvalCliOptions& options) {
     params.pairs = options.pairs;
     params.seed = options.seed;
     params.threads = options.threads;
-    const auto compare = parse_compare(options.compare, series_name(options.recon));
+    const std::string recon = options.recon.empty() ? reconstruct_first(options, src) : options.recon;
+    const auto compare = parse_compare(options.compare, series_name(recon));
     const auto progress = [&](std::size_t done, std::size_t total) { bar.update(done, total); };
     std::vector<eval::PlotSeries> series;
-    series.push_back({series_name(options.recon), eval::evaluate(src, options.recon, params, progress)});
+    series.push_back({series_name(recon), eval::evaluate(src, recon, params, progress)});
     bar.finish();
     for (const auto& [name, dir] : compare) {
       ProgressBar cbar("frames evaluated (" + name + ")");
@@ -68,7 +85,7 @@ int run_eval_command(const EvalCliOptions& options) {
       cbar.finish();
     }
     const eval::EvalReport& report = series.front().report;
-    const std::filesystem::path out = std::filesystem::path(options.out.empty() ? options.recon : options.out);
+    const std::filesystem::path out = std::filesystem::path(options.out.empty() ? recon : options.out);
     std::filesystem::create_directories(out);
     const std::string md = report.to_markdown();
     io::write_text_atomic(out / "eval.md", md);

@@ -5,11 +5,16 @@
 #include <string>
 #include <vector>
 
+#include "segmenters.hpp"
+
 namespace objrecon::app {
 
 struct EvalCliOptions {
   std::string input;          ///< Scene with ground truth (YCB-Video layout: label.png, poses, models).
-  std::string recon;          ///< Output folder of `objrecon run`.
+  std::string recon;          ///< Output folder of `objrecon run`; empty = reconstruct now (below).
+  /// Without `recon`: the default pipeline with this segmenter runs on `input` first and writes its
+  /// reconstruction to `out` (required then), which is then evaluated.
+  SegmenterOptions segmenter;
   std::string out;            ///< Folder for eval.md / eval.json; empty = the recon folder.
   std::string format = "auto";  ///< Source format of `input` (auto|ycbv|tum|folder).
   int pairs = 24;             ///< J of Eq. (15), >= 12.

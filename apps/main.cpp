@@ -64,7 +64,9 @@ int main(int argc, char** argv) {
   app::EvalCliOptions ev;
   auto* e = app.add_subcommand("eval", "Evaluate a reconstruction against the posed meshes of a scene");
   e->add_option("--input", ev.input, "YCB-Video-layout scene with poses and models")->required();
-  e->add_option("--recon", ev.recon, "Output folder of `objrecon run`")->required();
+  auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
+  app::add_segmenter_options(*e, ev.segmenter);
+  for (const char* o : {"--segmenter", "--model", "--score-threshold"}) e->get_option(o)->excludes(e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
