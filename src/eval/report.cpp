@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "number_format.hpp"
 #include "segmentation_json.hpp"
 
 namespace objrecon::eval {
@@ -13,14 +14,8 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(double x, int decimals) {
-  if (!std::isfinite(x)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+using detail::fmt;
+using detail::num;
 
 /// Stage-time columns of Table 4 (segment, vjtr, bcc_drop), those that the frames have.
 std::vector<std::string> stage_columns(const EvalReport& r) {

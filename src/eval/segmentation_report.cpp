@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "objrecon/eval/segmentation.hpp"
+#include "number_format.hpp"
 #include "segmentation_json.hpp"
 
 namespace objrecon::eval {
@@ -12,14 +13,8 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(double x, int decimals) {
-  if (!std::isfinite(x)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-  return buf;
-}
-
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+using detail::fmt;
+using detail::num;
 
 /// "AP50" for IoU 0.5, "AP75" for 0.75, "AP@0.625" otherwise.
 std::string ap_label(double iou) {

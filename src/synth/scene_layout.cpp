@@ -19,6 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using detail::Footprint;
+using detail::look_at;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kGap = 0.001;  // between touching objects, metres
 
@@ -201,17 +202,6 @@ std::pair<Eigen::Vector3d, double> sphere(const SceneObject& o) {
   Eigen::Vector3f lo = o.mesh.vertices.front(), hi = lo;
   for (const auto& v : o.mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   return {o.T_world_obj * (0.5 * (lo + hi)).cast<double>(), 0.5 * static_cast<double>((hi - lo).norm())};
-}
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d f = (target - eye).normalized();
-  const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  T_world_cam.linear().col(0) = right;         // x: right
-  T_world_cam.linear().col(1) = f.cross(right);  // y: down
-  T_world_cam.linear().col(2) = f;             // z: forward
-  T_world_cam.translation() = eye;
-  return T_world_cam.inverse();
 }
 
 SceneObject furniture(const char* kind, TriangleMesh mesh, const Eigen::Vector3d& at, const Material& m) {

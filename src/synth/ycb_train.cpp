@@ -17,6 +17,7 @@ namespace objrecon::synth {
 namespace {
 
 using detail::Footprint;
+using detail::look_at;
 using detail::random_lighting;
 using detail::random_material;
 constexpr double kPi = 3.14159265358979323846;
@@ -162,18 +163,6 @@ bool place_on_top(Item& it, const Item& base, const std::vector<Footprint>& othe
     return true;
   }
   return false;
-}
-
-Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target, double roll) {
-  const Eigen::Vector3d f = (target - eye).normalized();
-  const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  T_world_cam.linear().col(0) = right;
-  T_world_cam.linear().col(1) = f.cross(right);
-  T_world_cam.linear().col(2) = f;
-  T_world_cam.linear() = T_world_cam.linear() * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  T_world_cam.translation() = eye;
-  return T_world_cam.inverse();
 }
 
 SceneObject furniture(const char* kind, TriangleMesh mesh, const Eigen::Isometry3d& T, const Material& m) {
