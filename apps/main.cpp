@@ -65,8 +65,7 @@ int main(int argc, char** argv) {
   auto* e = app.add_subcommand("eval", "Evaluate a reconstruction against the posed meshes of a scene");
   e->add_option("--input", ev.input, "YCB-Video-layout scene with poses and models")->required();
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
-  app::add_segmenter_options(*e, ev.segmenter);
-  for (const char* o : {"--segmenter", "--model", "--score-threshold"}) e->get_option(o)->excludes(e_recon);
+  app::add_segmenter_options(*e, ev.segmenter, e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
@@ -79,8 +78,7 @@ int main(int argc, char** argv) {
   auto* rn = app.add_subcommand("render", "Headless (OSMesa) picture of one frame of a reconstruction");
   rn->add_option("--input", rd.input, "The recording that was reconstructed")->required();
   auto* rn_recon = rn->add_option("--recon", rd.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct the frame now)");
-  app::add_segmenter_options(*rn, rd.segmenter);
-  for (const char* o : {"--segmenter", "--model", "--score-threshold"}) rn->get_option(o)->excludes(rn_recon);
+  app::add_segmenter_options(*rn, rd.segmenter, rn_recon);
   rn->add_option("--out", rd.out, "PNG to write")->required();
   rn->add_option("--view", rd.view, "front|top|orbit")->capture_default_str();
   rn->add_option("--frame", rd.frame, "Frame position in the recording, 0-based")->capture_default_str();

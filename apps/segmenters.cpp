@@ -11,13 +11,17 @@
 
 namespace objrecon::app {
 
-void add_segmenter_options(CLI::App& cmd, SegmenterOptions& o) {
-  cmd.add_option("--segmenter", o.name, "geometric|ground-truth|yolact")->capture_default_str();
-  cmd.add_option("--model", o.model,
-                 std::string("yolact: model file (default: the shipped models/") + kShippedYolactModel + ")");
-  cmd.add_option("--score-threshold", o.score_threshold, "yolact: drop instances of lower mask score (0..1)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+void add_segmenter_options(CLI::App& cmd, SegmenterOptions& o, CLI::Option* excluded_by) {
+  CLI::Option* opts[] = {
+      cmd.add_option("--segmenter", o.name, "geometric|ground-truth|yolact")->capture_default_str(),
+      cmd.add_option("--model", o.model,
+                     std::string("yolact: model file (default: the shipped models/") + kShippedYolactModel + ")"),
+      cmd.add_option("--score-threshold", o.score_threshold, "yolact: drop instances of lower mask score (0..1)")
+          ->capture_default_str()
+          ->check(CLI::Range(0.0f, 1.0f))};
+  if (excluded_by != nullptr) {
+    for (CLI::Option* opt : opts) opt->excludes(excluded_by);
+  }
 }
 
 std::vector<std::filesystem::path> shipped_model_candidates() {

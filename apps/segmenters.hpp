@@ -11,6 +11,7 @@
 
 namespace CLI {
 class App;
+class Option;
 }
 
 namespace objrecon::app {
@@ -22,8 +23,9 @@ struct SegmenterOptions {
   float score_threshold = 0.3f;    ///< yolact: minimum mask score (see segment_dnn::YolactParams).
 };
 
-/// Adds --segmenter, --model and --score-threshold to a subcommand.
-void add_segmenter_options(CLI::App& cmd, SegmenterOptions& options);
+/// Adds --segmenter, --model and --score-threshold to a subcommand; with `excluded_by`, each of
+/// them excludes that option (e.g. --recon, which names a finished reconstruction).
+void add_segmenter_options(CLI::App& cmd, SegmenterOptions& options, CLI::Option* excluded_by = nullptr);
 
 /// The shipped model file name (models/ of the repository).
 inline constexpr const char* kShippedYolactModel = "yolact-ycbv-r18l.yolact";
