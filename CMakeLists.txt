@@ -8,6 +8,21 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(OBJRECON_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OBJRECON_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# The ROS 1 node (src/ros/ros1): ON by default when Debian's ROS 1 packages are installed.
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(OBJRECON_ROS1 QUIET IMPORTED_TARGET roscpp message_filters sensor_msgs visualization_msgs)
+endif()
+if(OBJRECON_ROS1_FOUND)
+  option(OBJRECON_BUILD_ROS "Build the ROS 1 node and its test" ON)
+else()
+  option(OBJRECON_BUILD_ROS "Build the ROS 1 node and its test" OFF)
+endif()
+if(OBJRECON_BUILD_ROS AND NOT OBJRECON_ROS1_FOUND)
+  message(FATAL_ERROR "OBJRECON_BUILD_ROS: roscpp, message_filters, sensor_msgs or visualization_msgs not found "
+                      "by pkg-config (Debian 12: libroscpp-dev libmessage-filters-dev libsensor-msgs-dev "
+                      "libvisualization-msgs-dev)")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -25,6 +40,7 @@ add_subdirectory(src/segment_dnn)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/viz)
 add_subdirectory(src/eval)
+add_subdirectory(src/ros)
 add_subdirectory(apps)
 
 if(OBJRECON_BUILD_TESTS)

@@ -1,0 +1,24 @@
+# The ROS-free bridge everywhere; the node through roscore and the launch file when ROS is built.
+objrecon_add_test(test_ros_bridge SOURCES test_ros_bridge.cpp LIBS objrecon::ros_bridge objrecon::io)
+
+if(OBJRECON_BUILD_ROS)
+  if(NOT OBJRECON_PYTHON)
+    set(OBJRECON_PYTHON /usr/bin/python3)  # the driver uses the standard library only
+  endif()
+  add_executable(ros_node_check ros_node_check.cpp)
+  target_link_libraries(ros_node_check PRIVATE objrecon::io objrecon::segment PkgConfig::OBJRECON_ROS1
+                        GTest::gtest objrecon_warnings)
+  target_include_directories(ros_node_check PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(ros_node_check PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+  find_program(OBJRECON_ROSCORE roscore REQUIRED)
+  find_program(OBJRECON_ROSLAUNCH roslaunch REQUIRED)
+  add_test(NAME ros_node
+           COMMAND ${OBJRECON_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_ros_test.py
+                   --checker $<TARGET_FILE:ros_node_check>
+                   --launch ${PROJECT_SOURCE_DIR}/src/ros/launch/objrecon.launch
+                   --package-path ${PROJECT_BINARY_DIR}/ros
+                   --data ${PROJECT_SOURCE_DIR}/../shared/data)
+  set_tests_properties(ros_node PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "objrecon-skip:")
+  # The node's executable must be built for the test (it is started by roslaunch, not linked).
+  add_dependencies(ros_node_check objrecon_node)
+endif()
