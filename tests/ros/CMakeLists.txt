@@ -12,13 +12,17 @@ if(OBJRECON_BUILD_ROS)
   target_compile_definitions(ros_node_check PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
   find_program(OBJRECON_ROSCORE roscore REQUIRED)
   find_program(OBJRECON_ROSLAUNCH roslaunch REQUIRED)
-  add_test(NAME ros_node
-           COMMAND ${OBJRECON_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_ros_test.py
-                   --checker $<TARGET_FILE:ros_node_check>
-                   --launch ${PROJECT_SOURCE_DIR}/src/ros/launch/objrecon.launch
-                   --package-path ${PROJECT_BINARY_DIR}/ros
-                   --data ${PROJECT_SOURCE_DIR}/../shared/data)
-  set_tests_properties(ros_node PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "objrecon-skip:")
+  # The node with each synchroniser policy.
+  foreach(sync approximate exact)
+    add_test(NAME ros_node_${sync}
+             COMMAND ${OBJRECON_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_ros_test.py
+                     --checker $<TARGET_FILE:ros_node_check>
+                     --launch ${PROJECT_SOURCE_DIR}/src/ros/launch/objrecon.launch
+                     --launch-arg sync:=${sync}
+                     --package-path ${PROJECT_BINARY_DIR}/ros
+                     --data ${PROJECT_SOURCE_DIR}/../shared/data)
+    set_tests_properties(ros_node_${sync} PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "objrecon-skip:")
+  endforeach()
   # The node's executable must be built for the test (it is started by roslaunch, not linked).
   add_dependencies(ros_node_check objrecon_node)
 endif()

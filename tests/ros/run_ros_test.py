@@ -71,6 +71,7 @@ def main():
     ap.add_argument("--launch", required=True)
     ap.add_argument("--package-path", required=True, help="folder holding the objrecon ROS package")
     ap.add_argument("--data", required=True, help="../shared/data")
+    ap.add_argument("--launch-arg", action="append", default=[], help="NAME:=VALUE for roslaunch")
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds for the checker")
     args = ap.parse_args()
 
@@ -111,8 +112,9 @@ def main():
                 print("error: roscore did not start\n" + tail(core_log))
                 return 1
             with open(launch_log, "w") as log:
+                # The checker's oracle uses the same depth units (YCB-Video's) and thread count.
                 launch = start(["roslaunch", args.launch, "depth_units_per_metre:=10000", "threads:=2",
-                                "output:=screen"], env, log)
+                                "output:=screen"] + args.launch_arg, env, log)
             try:
                 checker = subprocess.run([args.checker], env=env, timeout=args.timeout)
                 rc = checker.returncode

@@ -19,6 +19,11 @@
   <arg name="queue_size" default="5"/>
   <arg name="threads" default="2"/>
   <arg name="output" default="screen"/>
+  <!-- play: a recording (YCB-Video scene, TUM sequence, plain folder) that objrecon_play publishes
+       on the three input topics at play_rate Hz; empty = a real camera driver publishes them. -->
+  <arg name="play" default=""/>
+  <arg name="play_rate" default="5"/>
+  <arg name="play_loop" default="false"/>
 
   <node pkg="objrecon" type="objrecon_node" name="objrecon" output="$(arg output)" required="true">
     <remap from="color/image_raw" to="$(arg color_topic)"/>
@@ -36,5 +41,15 @@
     <param name="sync" type="str" value="$(arg sync)"/>
     <param name="queue_size" type="int" value="$(arg queue_size)"/>
     <param name="threads" type="int" value="$(arg threads)"/>
+  </node>
+
+  <node if="$(eval arg('play') != '')" pkg="objrecon" type="objrecon_play" name="objrecon_play"
+        output="$(arg output)">
+    <remap from="color/image_raw" to="$(arg color_topic)"/>
+    <remap from="depth/image_raw" to="$(arg depth_topic)"/>
+    <remap from="color/camera_info" to="$(arg info_topic)"/>
+    <param name="input" type="str" value="$(arg play)"/>
+    <param name="rate" type="double" value="$(arg play_rate)"/>
+    <param name="loop" type="bool" value="$(arg play_loop)"/>
   </node>
 </launch>

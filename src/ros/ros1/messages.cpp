@@ -3,6 +3,7 @@
 #include <sensor_msgs/PointField.h>
 
 #include <algorithm>
+#include <cstring>
 
 namespace objrecon::ros1 {
 
@@ -28,6 +29,46 @@ Frame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs::Im
   f.id = std::to_string(color.header.stamp.sec) + "." + std::to_string(color.header.stamp.nsec);
   f.source = color.header.frame_id;
   return f;
+}
+
+sensor_msgs::Image image_message(const ColorImage& color, const std_msgs::Header& header) {
+  sensor_msgs::Image m;
+  m.header = header;
+  m.width = static_cast<std::uint32_t>(color.width);
+  m.height = static_cast<std::uint32_t>(color.height);
+  m.encoding = "rgb8";
+  m.step = 3 * m.width;
+  m.data.resize(color.size() * 3);
+  static_assert(sizeof(Rgb8) == 3, "Rgb8 is three packed bytes");
+  std::memcpy(m.data.data(), color.data.data(), m.data.size());
+  return m;
+}
+
+sensor_msgs::Image image_message(const DepthImage& depth, const std_msgs::Header& header) {
+  sensor_msgs::Image m;
+  m.header = header;
+  m.width = static_cast<std::uint32_t>(depth.width);
+  m.height = static_cast<std::uint32_t>(depth.height);
+  m.encoding = "32FC1";
+  m.is_bigendian = false;  // little-endian host
+  m.step = 4 * m.width;
+  m.data.resize(depth.size() * 4);
+  std::memcpy(m.data.data(), depth.data.data(), m.data.size());
+  return m;
+}
+
+sensor_msgs::CameraInfo camera_info_message(const Intrinsics& K, int width, int height,
+                                            const std_msgs::Header& header) {
+  sensor_msgs::CameraInfo m;
+  m.header = header;
+  m.width = static_cast<std::uint32_t>(width);
+  m.height = static_cast<std::uint32_t>(height);
+  m.distortion_model = "plumb_bob";
+  m.D.assign(5, 0.0);
+  m.K = {K.fx, K.skew, K.cx, 0, K.fy, K.cy, 0, 0, 1};
+  m.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  m.P = {K.fx, K.skew, K.cx, 0, 0, K.fy, K.cy, 0, 0, 0, 1, 0};
+  return m;
 }
 
 sensor_msgs::PointCloud2 cloud_message(const FrameReconstruction& rec, const std_msgs::Header& header) {

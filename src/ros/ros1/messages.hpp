@@ -21,6 +21,13 @@ namespace objrecon::ros1 {
 [[nodiscard]] Frame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
                                         const sensor_msgs::CameraInfo& info, const ros_bridge::BridgeParams& params);
 
+/// Colour as an rgb8 Image, depth as a 32FC1 Image (metres), K as a CameraInfo (no distortion:
+/// objrecon's frames are rectified), each with `header`. For players of recordings.
+[[nodiscard]] sensor_msgs::Image image_message(const ColorImage& color, const std_msgs::Header& header);
+[[nodiscard]] sensor_msgs::Image image_message(const DepthImage& depth, const std_msgs::Header& header);
+[[nodiscard]] sensor_msgs::CameraInfo camera_info_message(const Intrinsics& K, int width, int height,
+                                                          const std_msgs::Header& header);
+
 /// One PointCloud2 of every final point (fields of ros_bridge::cloud_fields), with `header`.
 [[nodiscard]] sensor_msgs::PointCloud2 cloud_message(const FrameReconstruction& rec, const std_msgs::Header& header);
 
