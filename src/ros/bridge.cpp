@@ -15,7 +15,8 @@ namespace {
 /// Checks the buffer geometry for `bpp` bytes per pixel.
 void check_layout(const ImageView& img, std::size_t bpp, const char* what) {
   if (img.width == 0 || img.height == 0) {
-    fail(what, "empty image (" + std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
+    fail(what,
+         "empty image (" + std::to_string(img.width) + "x" + std::to_string(img.height) + ")");
   }
   if (img.width > 65535 || img.height > 65535) {
     fail(what, "image larger than 65535 pixels on a side (" + std::to_string(img.width) + "x" +
@@ -23,12 +24,14 @@ void check_layout(const ImageView& img, std::size_t bpp, const char* what) {
   }
   const std::size_t row = static_cast<std::size_t>(img.width) * bpp;
   if (img.step < row) {
-    fail(what, "step " + std::to_string(img.step) + " is shorter than a row of " + std::to_string(img.width) +
-                   " " + img.encoding + " pixels (" + std::to_string(row) + " bytes)");
+    fail(what, "step " + std::to_string(img.step) + " is shorter than a row of " +
+                   std::to_string(img.width) + " " + img.encoding + " pixels (" +
+                   std::to_string(row) + " bytes)");
   }
   const std::size_t need = static_cast<std::size_t>(img.step) * img.height;
   if (img.data == nullptr || img.size < need) {
-    fail(what, "data holds " + std::to_string(img.size) + " bytes, step x height needs " + std::to_string(need));
+    fail(what, "data holds " + std::to_string(img.size) + " bytes, step x height needs " +
+                   std::to_string(need));
   }
 }
 
@@ -106,7 +109,9 @@ DepthImage depth_from_view(const ImageView& img, const BridgeParams& params) {
     float* dst = out.data.data() + out.index(0, v);
     for (int u = 0; u < out.width; ++u) {
       if (u16) {
-        dst[u] = static_cast<float>(load_u16(row + 2 * static_cast<std::size_t>(u), img.big_endian)) * inv;
+        dst[u] =
+            static_cast<float>(load_u16(row + 2 * static_cast<std::size_t>(u), img.big_endian)) *
+            inv;
       } else {
         const float z = load_f32(row + 4 * static_cast<std::size_t>(u), img.big_endian);
         dst[u] = std::isfinite(z) && z > 0.0f ? z : 0.0f;
@@ -119,7 +124,8 @@ DepthImage depth_from_view(const ImageView& img, const BridgeParams& params) {
 Intrinsics intrinsics_from_k(const std::array<double, 9>& K) {
   if (!finite_all(K)) fail("camera_info", "K has a non-finite value (NaN or infinite)");
   if (K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {
-    fail("camera_info", "K is not a pinhole matrix [fx s cx; 0 fy cy; 0 0 1] (all zero = uncalibrated?)");
+    fail("camera_info",
+         "K is not a pinhole matrix [fx s cx; 0 fy cy; 0 0 1] (all zero = uncalibrated?)");
   }
   Intrinsics in;
   in.fx = K[0];
@@ -142,28 +148,30 @@ Frame make_frame(const ImageView& color, const ImageView& depth, const CameraInf
   f.depth = depth_from_view(depth, params);
   if (!f.depth.same_size(f.color)) {
     fail("depth image", std::to_string(f.depth.width) + "x" + std::to_string(f.depth.height) +
-                            " differs from the colour image's " + std::to_string(f.color.width) + "x" +
-                            std::to_string(f.color.height) + " (depth must be registered to colour)");
+                            " differs from the colour image's " + std::to_string(f.color.width) +
+                            "x" + std::to_string(f.color.height) +
+                            " (depth must be registered to colour)");
   }
-  if ((info.width != 0 || info.height != 0) && !f.color.same_size(static_cast<int>(info.width),
-                                                                  static_cast<int>(info.height))) {
+  if ((info.width != 0 || info.height != 0) &&
+      !f.color.same_size(static_cast<int>(info.width), static_cast<int>(info.height))) {
     fail("camera_info", std::to_string(info.width) + "x" + std::to_string(info.height) +
-                            " differs from the colour image's " + std::to_string(f.color.width) + "x" +
-                            std::to_string(f.color.height));
+                            " differs from the colour image's " + std::to_string(f.color.width) +
+                            "x" + std::to_string(f.color.height));
   }
   f.intrinsics = intrinsics_from_k(info.K);
   return f;
 }
 
 std::vector<CloudField> cloud_fields() {
-  return {{"x", 0, FieldType::Float32},         {"y", 4, FieldType::Float32},
-          {"z", 8, FieldType::Float32},         {"rgb", 12, FieldType::Float32},
+  return {{"x", 0, FieldType::Float32},        {"y", 4, FieldType::Float32},
+          {"z", 8, FieldType::Float32},        {"rgb", 12, FieldType::Float32},
           {"instance", 16, FieldType::Uint16}, {"class_id", 18, FieldType::Uint16},
           {"u", 20, FieldType::Uint16},        {"v", 22, FieldType::Uint16}};
 }
 
 float pack_rgb(Rgb8 c) {
-  const std::uint32_t bits = (static_cast<std::uint32_t>(c.r) << 16) | (static_cast<std::uint32_t>(c.g) << 8) | c.b;
+  const std::uint32_t bits =
+      (static_cast<std::uint32_t>(c.r) << 16) | (static_cast<std::uint32_t>(c.g) << 8) | c.b;
   float f;
   std::memcpy(&f, &bits, 4);
   return f;
@@ -172,8 +180,8 @@ float pack_rgb(Rgb8 c) {
 Rgb8 unpack_rgb(float rgb) {
   std::uint32_t bits;
   std::memcpy(&bits, &rgb, 4);
-  return {static_cast<std::uint8_t>((bits >> 16) & 0xff), static_cast<std::uint8_t>((bits >> 8) & 0xff),
-          static_cast<std::uint8_t>(bits & 0xff)};
+  return {static_cast<std::uint8_t>((bits >> 16) & 0xff),
+          static_cast<std::uint8_t>((bits >> 8) & 0xff), static_cast<std::uint8_t>(bits & 0xff)};
 }
 
 PackedCloud pack_cloud(const FrameReconstruction& rec) {
@@ -210,7 +218,8 @@ std::vector<ObjectLabel> object_labels(const FrameReconstruction& rec) {
     ObjectLabel l;
     l.instance = o.id;
     l.class_id = o.class_id;
-    l.text = (o.class_name.empty() ? std::string("object") : o.class_name) + " #" + std::to_string(o.id);
+    l.text =
+        (o.class_name.empty() ? std::string("object") : o.class_name) + " #" + std::to_string(o.id);
     l.centroid = (sum / static_cast<double>(o.points.size())).cast<float>();
     l.points = o.points.size();
     out.push_back(std::move(l));

@@ -41,7 +41,8 @@ std_msgs::Header header(const ros::Time& stamp) {
 }
 
 /// Colour as rgb8 or bgr8, each row padded by `pad` bytes.
-sensor_msgs::Image color_msg(const ColorImage& c, bool bgr, std::uint32_t pad, const ros::Time& stamp) {
+sensor_msgs::Image color_msg(const ColorImage& c, bool bgr, std::uint32_t pad,
+                             const ros::Time& stamp) {
   sensor_msgs::Image m;
   m.header = header(stamp);
   m.width = static_cast<std::uint32_t>(c.width);
@@ -52,7 +53,8 @@ sensor_msgs::Image color_msg(const ColorImage& c, bool bgr, std::uint32_t pad, c
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < c.width; ++u) {
       const Rgb8 p = c.at(u, v);
-      std::uint8_t* q = m.data.data() + static_cast<std::size_t>(v) * m.step + 3 * static_cast<std::size_t>(u);
+      std::uint8_t* q =
+          m.data.data() + static_cast<std::size_t>(v) * m.step + 3 * static_cast<std::size_t>(u);
       q[0] = bgr ? p.b : p.r;
       q[1] = p.g;
       q[2] = bgr ? p.r : p.b;
@@ -62,7 +64,8 @@ sensor_msgs::Image color_msg(const ColorImage& c, bool bgr, std::uint32_t pad, c
 }
 
 /// Depth as 32FC1 metres, or as 16UC1 YCB-Video raw units (z * 10000 rounded gives the PNG value).
-sensor_msgs::Image depth_msg(const DepthImage& d, bool u16, std::uint32_t pad, const ros::Time& stamp) {
+sensor_msgs::Image depth_msg(const DepthImage& d, bool u16, std::uint32_t pad,
+                             const ros::Time& stamp) {
   sensor_msgs::Image m;
   m.header = header(stamp);
   m.width = static_cast<std::uint32_t>(d.width);
@@ -75,7 +78,8 @@ sensor_msgs::Image depth_msg(const DepthImage& d, bool u16, std::uint32_t pad, c
     for (int u = 0; u < d.width; ++u) {
       const float z = d.at(u, v);
       if (u16) {
-        const auto raw = static_cast<std::uint16_t>(std::lround(static_cast<double>(z) * kUnitsPerMetre));
+        const auto raw =
+            static_cast<std::uint16_t>(std::lround(static_cast<double>(z) * kUnitsPerMetre));
         std::memcpy(row + 2 * static_cast<std::size_t>(u), &raw, 2);
       } else {
         std::memcpy(row + 4 * static_cast<std::size_t>(u), &z, 4);
@@ -116,19 +120,23 @@ class NodeCheck : public ::testing::Test {
     depth_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/aligned_depth_to_color/image_raw", 4);
     info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/camera/color/camera_info", 4);
     cloud_sub_ = nh_.subscribe<sensor_msgs::PointCloud2>(
-        "/objects/points", 8, [this](const sensor_msgs::PointCloud2::ConstPtr& m) { clouds_[m->header.stamp] = m; });
+        "/objects/points", 8,
+        [this](const sensor_msgs::PointCloud2::ConstPtr& m) { clouds_[m->header.stamp] = m; });
     label_sub_ = nh_.subscribe<visualization_msgs::MarkerArray>(
         "/objects/labels", 8, [this](const visualization_msgs::MarkerArray::ConstPtr& m) {
           if (!m->markers.empty()) labels_[m->markers.front().header.stamp] = m;
         });
-    log_sub_ = nh_.subscribe<rosgraph_msgs::Log>("/rosout_agg", 32, [this](const rosgraph_msgs::Log::ConstPtr& m) {
-      if (m->name == "/objrecon" && m->level == rosgraph_msgs::Log::ERROR) errors_.push_back(m->msg);
-    });
+    log_sub_ = nh_.subscribe<rosgraph_msgs::Log>(
+        "/rosout_agg", 32, [this](const rosgraph_msgs::Log::ConstPtr& m) {
+          if (m->name == "/objrecon" && m->level == rosgraph_msgs::Log::ERROR)
+            errors_.push_back(m->msg);
+        });
     ASSERT_TRUE(wait_until([&] {
       return color_pub_.getNumSubscribers() > 0 && depth_pub_.getNumSubscribers() > 0 &&
              info_pub_.getNumSubscribers() > 0 && cloud_sub_.getNumPublishers() > 0 &&
              label_sub_.getNumPublishers() > 0 && log_sub_.getNumPublishers() > 0;
-    })) << "objrecon_node did not connect to the test's topics within " << kTimeoutS << " s";
+    })) << "objrecon_node did not connect to the test's topics within "
+        << kTimeoutS << " s";
   }
 
   /// Runs callbacks until `done` or the timeout; true when done.
@@ -141,14 +149,16 @@ class NodeCheck : public ::testing::Test {
     return true;
   }
 
-  void publish(const sensor_msgs::Image& c, const sensor_msgs::Image& d, const sensor_msgs::CameraInfo& i) {
+  void publish(const sensor_msgs::Image& c, const sensor_msgs::Image& d,
+               const sensor_msgs::CameraInfo& i) {
     color_pub_.publish(c);
     depth_pub_.publish(d);
     info_pub_.publish(i);
   }
 
   /// Publishes a good frame and waits for its cloud and labels.
-  void play(const sensor_msgs::Image& c, const sensor_msgs::Image& d, const sensor_msgs::CameraInfo& i) {
+  void play(const sensor_msgs::Image& c, const sensor_msgs::Image& d,
+            const sensor_msgs::CameraInfo& i) {
     const ros::Time t = c.header.stamp;
     publish(c, d, i);
     ASSERT_TRUE(wait_until([&] { return clouds_.count(t) && labels_.count(t); }))
@@ -156,14 +166,15 @@ class NodeCheck : public ::testing::Test {
   }
 
   /// Publishes a bad frame and waits for the node's error log naming all of `parts`.
-  void play_bad(const sensor_msgs::Image& c, const sensor_msgs::Image& d, const sensor_msgs::CameraInfo& i,
-                const std::vector<std::string>& parts) {
+  void play_bad(const sensor_msgs::Image& c, const sensor_msgs::Image& d,
+                const sensor_msgs::CameraInfo& i, const std::vector<std::string>& parts) {
     const std::size_t before = errors_.size();
     publish(c, d, i);
     const bool logged = wait_until([&] { return errors_.size() > before; });
     ASSERT_TRUE(logged) << "no error logged for the bad frame at " << c.header.stamp;
     const std::string& e = errors_.back();
-    for (const auto& p : parts) EXPECT_NE(e.find(p), std::string::npos) << "error '" << e << "' lacks '" << p << "'";
+    for (const auto& p : parts)
+      EXPECT_NE(e.find(p), std::string::npos) << "error '" << e << "' lacks '" << p << "'";
   }
 
   void expect_matches_library(const Frame& f, const ros::Time& t) const {
@@ -195,18 +206,19 @@ class NodeCheck : public ::testing::Test {
     // Read back the way PCL / RViz consumers do: by field name.
     sensor_msgs::PointCloud2ConstIterator<float> x(m, "x"), y(m, "y"), z(m, "z");
     sensor_msgs::PointCloud2ConstIterator<std::uint8_t> rgb(m, "rgb");  // bytes b, g, r, 0
-    sensor_msgs::PointCloud2ConstIterator<std::uint16_t> inst(m, "instance"), cls(m, "class_id"), u(m, "u"),
-        v(m, "v");
+    sensor_msgs::PointCloud2ConstIterator<std::uint16_t> inst(m, "instance"), cls(m, "class_id"),
+        u(m, "u"), v(m, "v");
     std::size_t bad = 0;
     std::map<std::uint16_t, Eigen::Vector3d> sums;
     std::map<std::uint16_t, std::size_t> counts;
     for (const ObjectPoint* p : want) {
-      const bool same = *x == p->p.x() && *y == p->p.y() && *z == p->p.z() && rgb[0] == p->color.b &&
-                        rgb[1] == p->color.g && rgb[2] == p->color.r && rgb[3] == 0 && *inst == p->instance &&
-                        *cls == p->class_id && *u == p->u && *v == p->v;
+      const bool same = *x == p->p.x() && *y == p->p.y() && *z == p->p.z() &&
+                        rgb[0] == p->color.b && rgb[1] == p->color.g && rgb[2] == p->color.r &&
+                        rgb[3] == 0 && *inst == p->instance && *cls == p->class_id && *u == p->u &&
+                        *v == p->v;
       if (!same && bad++ < 5) {
-        ADD_FAILURE() << "point at pixel (" << p->u << ", " << p->v << ") differs: got (" << *x << ", " << *y
-                      << ", " << *z << ") instance " << *inst << " class " << *cls;
+        ADD_FAILURE() << "point at pixel (" << p->u << ", " << p->v << ") differs: got (" << *x
+                      << ", " << *y << ", " << *z << ") instance " << *inst << " class " << *cls;
       }
       sums.try_emplace(*inst, Eigen::Vector3d::Zero()).first->second += Eigen::Vector3d(*x, *y, *z);
       ++counts[*inst];
@@ -264,7 +276,8 @@ TEST_F(NodeCheck, PlaysFramesAndChecksEveryMessage) {
   // A depth image in an unsupported encoding.
   sensor_msgs::Image mono = depth_msg(f0.depth, true, 0, bad_enc);
   mono.encoding = "mono8";
-  play_bad(color_msg(f0.color, false, 0, bad_enc), mono, info_msg(f0, bad_enc), {"depth image", "mono8"});
+  play_bad(color_msg(f0.color, false, 0, bad_enc), mono, info_msg(f0, bad_enc),
+           {"depth image", "mono8"});
   // Frame 1: bgr8 + 16UC1 (YCB-Video raw units, ~depth_units_per_metre 10000).
   play(color_msg(f1.color, true, 0, t1), depth_msg(f1.depth, true, 0, t1), info_msg(f1, t1));
   // NaN in K, then depth of another size than colour.
@@ -273,8 +286,8 @@ TEST_F(NodeCheck, PlaysFramesAndChecksEveryMessage) {
   play_bad(color_msg(f1.color, false, 0, bad_k), depth_msg(f1.depth, false, 0, bad_k), nan_k,
            {"camera_info", "NaN"});
   DepthImage half(f1.depth.width / 2, f1.depth.height / 2, 1.0f);
-  play_bad(color_msg(f1.color, false, 0, bad_size), depth_msg(half, false, 0, bad_size), info_msg(f1, bad_size),
-           {"depth image", "320x240", "640x480"});
+  play_bad(color_msg(f1.color, false, 0, bad_size), depth_msg(half, false, 0, bad_size),
+           info_msg(f1, bad_size), {"depth image", "320x240", "640x480"});
   // Frame 2: rgb8 + 32FC1, both with padded rows.
   play(color_msg(f2.color, false, 5, t2), depth_msg(f2.depth, false, 8, t2), info_msg(f2, t2));
 

@@ -17,7 +17,8 @@ namespace {
 
 struct Buffer {
   std::vector<std::uint8_t> bytes;
-  ImageView view(std::uint32_t w, std::uint32_t h, const std::string& enc, std::uint32_t step, bool be = false) const {
+  ImageView view(std::uint32_t w, std::uint32_t h, const std::string& enc, std::uint32_t step,
+                 bool be = false) const {
     ImageView v;
     v.width = w;
     v.height = h;
@@ -37,7 +38,8 @@ void expect_error(F&& f, const std::vector<std::string>& parts) {
     f();
     ADD_FAILURE() << "no exception; expected one containing '" << parts.front() << "'";
   } catch (const std::invalid_argument& e) {
-    for (const auto& p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    for (const auto& p : parts)
+      EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
   }
 }
 
@@ -101,8 +103,8 @@ TEST(RosBridge, Depth16MatchesTheFileReaderBitForBit) {
 }
 
 TEST(RosBridge, Depth32InvalidValuesBecomeZero) {
-  const float vals[5] = {0.75f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
-                         -1.0f, 0.0f};
+  const float vals[5] = {0.75f, std::numeric_limits<float>::quiet_NaN(),
+                         std::numeric_limits<float>::infinity(), -1.0f, 0.0f};
   Buffer b;
   b.bytes.resize(sizeof vals);
   std::memcpy(b.bytes.data(), vals, sizeof vals);
@@ -118,11 +120,13 @@ TEST(RosBridge, Depth32InvalidValuesBecomeZero) {
 TEST(RosBridge, BadImagesNameTheMessageAndTheProblem) {
   Buffer b;
   b.bytes.resize(64, 0);
-  expect_error([&] { (void)color_from_view(b.view(2, 2, "rgba8", 8)); }, {"colour image", "rgba8", "rgb8 or bgr8"});
+  expect_error([&] { (void)color_from_view(b.view(2, 2, "rgba8", 8)); },
+               {"colour image", "rgba8", "rgb8 or bgr8"});
   expect_error([&] { (void)depth_from_view(b.view(2, 2, "mono8", 2), BridgeParams{}); },
                {"depth image", "mono8", "16UC1 or 32FC1"});
   expect_error([&] { (void)color_from_view(b.view(0, 2, "rgb8", 0)); }, {"colour image", "empty"});
-  expect_error([&] { (void)color_from_view(b.view(4, 2, "rgb8", 8)); }, {"colour image", "step 8", "12 bytes"});
+  expect_error([&] { (void)color_from_view(b.view(4, 2, "rgb8", 8)); },
+               {"colour image", "step 8", "12 bytes"});
   expect_error([&] { (void)depth_from_view(b.view(4, 16, "32FC1", 16), BridgeParams{}); },
                {"depth image", "64 bytes", "needs 256"});
   ImageView null_data = b.view(2, 2, "rgb8", 6);
@@ -143,7 +147,8 @@ TEST(RosBridge, IntrinsicsFromKAndBadK) {
   auto k = good_k();
   k[2] = std::numeric_limits<double>::quiet_NaN();
   expect_error([&] { (void)intrinsics_from_k(k); }, {"camera_info", "NaN"});
-  expect_error([&] { (void)intrinsics_from_k(std::array<double, 9>{}); }, {"camera_info", "pinhole"});
+  expect_error([&] { (void)intrinsics_from_k(std::array<double, 9>{}); },
+               {"camera_info", "pinhole"});
   k = good_k();
   k[0] = -500;
   expect_error([&] { (void)intrinsics_from_k(k); }, {"camera_info", "K: "});
@@ -155,20 +160,27 @@ TEST(RosBridge, MakeFrameChecksSizes) {
   d.bytes.resize(4 * 3 * 4, 0);
   CameraInfoView info;
   info.K = good_k();
-  const Frame f = make_frame(c.view(4, 3, "rgb8", 12), d.view(4, 3, "32FC1", 16), info, BridgeParams{});
+  const Frame f =
+      make_frame(c.view(4, 3, "rgb8", 12), d.view(4, 3, "32FC1", 16), info, BridgeParams{});
   EXPECT_EQ(f.color.width, 4);
   EXPECT_EQ(f.depth.height, 3);
   EXPECT_EQ(f.intrinsics.fy, 510);
-  expect_error([&] { (void)make_frame(c.view(4, 3, "rgb8", 12), d.view(3, 4, "32FC1", 12), info, BridgeParams{}); },
-               {"depth image", "3x4", "4x3", "registered"});
+  expect_error(
+      [&] {
+        (void)make_frame(c.view(4, 3, "rgb8", 12), d.view(3, 4, "32FC1", 12), info, BridgeParams{});
+      },
+      {"depth image", "3x4", "4x3", "registered"});
   info.width = 640;
   info.height = 480;
-  expect_error([&] { (void)make_frame(c.view(4, 3, "rgb8", 12), d.view(4, 3, "32FC1", 16), info, BridgeParams{}); },
-               {"camera_info", "640x480", "4x3"});
+  expect_error(
+      [&] {
+        (void)make_frame(c.view(4, 3, "rgb8", 12), d.view(4, 3, "32FC1", 16), info, BridgeParams{});
+      },
+      {"camera_info", "640x480", "4x3"});
 }
 
-ObjectPoint point(float x, float y, float z, Rgb8 c, std::uint16_t inst, std::uint16_t cls, std::uint16_t u,
-                  std::uint16_t v) {
+ObjectPoint point(float x, float y, float z, Rgb8 c, std::uint16_t inst, std::uint16_t cls,
+                  std::uint16_t u, std::uint16_t v) {
   ObjectPoint p;
   p.p = {x, y, z};
   p.color = c;
@@ -201,10 +213,9 @@ TEST(RosBridge, PackedCloudLayout) {
   ASSERT_EQ(c.width, 3u);
   ASSERT_EQ(c.point_step, 24u);
   ASSERT_EQ(c.data.size(), 3u * 24u);
-  const std::vector<std::pair<std::string, std::uint32_t>> want = {{"x", 0},         {"y", 4},
-                                                                   {"z", 8},         {"rgb", 12},
-                                                                   {"instance", 16}, {"class_id", 18},
-                                                                   {"u", 20},        {"v", 22}};
+  const std::vector<std::pair<std::string, std::uint32_t>> want = {
+      {"x", 0},         {"y", 4},         {"z", 8},  {"rgb", 12},
+      {"instance", 16}, {"class_id", 18}, {"u", 20}, {"v", 22}};
   ASSERT_EQ(c.fields.size(), want.size());
   for (std::size_t i = 0; i < want.size(); ++i) {
     EXPECT_EQ(c.fields[i].name, want[i].first);

@@ -20,7 +20,8 @@ ros_bridge::ImageView view_of(const sensor_msgs::Image& msg) {
 }
 
 Frame frame_from_messages(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
-                          const sensor_msgs::CameraInfo& info, const ros_bridge::BridgeParams& params) {
+                          const sensor_msgs::CameraInfo& info,
+                          const ros_bridge::BridgeParams& params) {
   ros_bridge::CameraInfoView iv;
   iv.width = info.width;
   iv.height = info.height;
@@ -71,7 +72,8 @@ sensor_msgs::CameraInfo camera_info_message(const Intrinsics& K, int width, int 
   return m;
 }
 
-sensor_msgs::PointCloud2 cloud_message(const FrameReconstruction& rec, const std_msgs::Header& header) {
+sensor_msgs::PointCloud2 cloud_message(const FrameReconstruction& rec,
+                                       const std_msgs::Header& header) {
   ros_bridge::PackedCloud c = ros_bridge::pack_cloud(rec);
   sensor_msgs::PointCloud2 m;
   m.header = header;
@@ -93,7 +95,8 @@ sensor_msgs::PointCloud2 cloud_message(const FrameReconstruction& rec, const std
   return m;
 }
 
-visualization_msgs::MarkerArray label_markers(const FrameReconstruction& rec, const std_msgs::Header& header,
+visualization_msgs::MarkerArray label_markers(const FrameReconstruction& rec,
+                                              const std_msgs::Header& header,
                                               const LabelStyle& style) {
   visualization_msgs::MarkerArray arr;
   visualization_msgs::Marker clear;

@@ -74,12 +74,15 @@ std::filesystem::path shipped_model() {
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   std::vector<std::filesystem::path> tried;
-  if (!ec) tried.push_back(exe.parent_path().parent_path().parent_path() / "share" / "objrecon" / "models" / file);
+  if (!ec)
+    tried.push_back(exe.parent_path().parent_path().parent_path() / "share" / "objrecon" /
+                    "models" / file);
   tried.push_back(std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / file);
   for (const auto& p : tried) {
     if (std::filesystem::is_regular_file(p, ec)) return p;
   }
-  throw std::runtime_error(tried.back().string() + ": the shipped YOLACT model is missing; set ~model");
+  throw std::runtime_error(tried.back().string() +
+                           ": the shipped YOLACT model is missing; set ~model");
 }
 
 std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const NodeParams& p) {
@@ -134,41 +137,45 @@ class Node {
     depth_sub_.subscribe(nh_, "depth/image_raw", q);
     info_sub_.subscribe(nh_, "color/camera_info", q);
     if (params_.sync == "exact") {
-      exact_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(q), color_sub_, depth_sub_,
-                                                                            info_sub_);
+      exact_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(
+          ExactPolicy(q), color_sub_, depth_sub_, info_sub_);
       exact_->registerCallback(&Node::on_frame, this);
     } else if (params_.sync == "approximate") {
-      approx_ = std::make_unique<message_filters::Synchronizer<ApproxPolicy>>(ApproxPolicy(q), color_sub_,
-                                                                              depth_sub_, info_sub_);
+      approx_ = std::make_unique<message_filters::Synchronizer<ApproxPolicy>>(
+          ApproxPolicy(q), color_sub_, depth_sub_, info_sub_);
       approx_->registerCallback(&Node::on_frame, this);
     } else {
       throw std::invalid_argument("~sync: '" + params_.sync + "' is not one of approximate, exact");
     }
-    ROS_INFO_STREAM("objrecon_node: segmenter " << segmenter_->name() << ", depth " << params_.depth << ", bcc "
-                                                << params_.bcc << ", " << params_.sync << " sync on "
-                                                << color_sub_.getTopic() << ", " << depth_sub_.getTopic()
-                                                << ", " << info_sub_.getTopic());
+    ROS_INFO_STREAM("objrecon_node: segmenter "
+                    << segmenter_->name() << ", depth " << params_.depth << ", bcc " << params_.bcc
+                    << ", " << params_.sync << " sync on " << color_sub_.getTopic() << ", "
+                    << depth_sub_.getTopic() << ", " << info_sub_.getTopic());
   }
 
  private:
-  void on_frame(const Image::ConstPtr& color, const Image::ConstPtr& depth, const CameraInfo::ConstPtr& info) {
+  void on_frame(const Image::ConstPtr& color, const Image::ConstPtr& depth,
+                const CameraInfo::ConstPtr& info) {
     Frame frame;
     try {
       frame = frame_from_messages(*color, *depth, *info, bridge_);
     } catch (const std::exception& e) {
-      report("dropped frame at stamp " + std::to_string(color->header.stamp.toSec()) + ": " + e.what());
+      report("dropped frame at stamp " + std::to_string(color->header.stamp.toSec()) + ": " +
+             e.what());
       return;
     }
     try {
       const auto t0 = std::chrono::steady_clock::now();
       const std::vector<Instance> inst = segmenter_->segment(frame);
       const FrameReconstruction rec = reconstruct(frame, inst, recon_);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       cloud_pub_.publish(cloud_message(rec, color->header));
       label_pub_.publish(label_markers(rec, color->header, style_));
       ROS_DEBUG_STREAM("objrecon_node: " << rec.objects.size() << " objects in " << ms << " ms");
     } catch (const std::exception& e) {
-      report("frame at stamp " + std::to_string(color->header.stamp.toSec()) + " failed: " + e.what());
+      report("frame at stamp " + std::to_string(color->header.stamp.toSec()) +
+             " failed: " + e.what());
     }
   }
 

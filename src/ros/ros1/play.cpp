@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
     std::string input, format = "auto", frame_id = "camera_color_optical_frame";
     double rate = 10.0, depth_scale = 1000.0;
     bool loop = false, wait = true;
-    if (!pn.getParam("input", input)) throw std::invalid_argument("~input is required (a recording folder)");
+    if (!pn.getParam("input", input))
+      throw std::invalid_argument("~input is required (a recording folder)");
     pn.param("format", format, format);
     pn.param("depth_scale", depth_scale, depth_scale);
     pn.param("rate", rate, rate);
@@ -63,7 +64,8 @@ int main(int argc, char** argv) {
       h.frame_id = frame_id;
       color_pub.publish(objrecon::ros1::image_message(f->color, h));
       depth_pub.publish(objrecon::ros1::image_message(f->depth, h));
-      info_pub.publish(objrecon::ros1::camera_info_message(f->intrinsics, f->color.width, f->color.height, h));
+      info_pub.publish(
+          objrecon::ros1::camera_info_message(f->intrinsics, f->color.width, f->color.height, h));
       ++played;
       r.sleep();
     }

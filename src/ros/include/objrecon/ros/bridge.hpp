@@ -22,7 +22,7 @@ struct ImageView {
   bool big_endian = false;  ///< is_bigendian.
   std::uint32_t step = 0;   ///< Bytes per row (>= width * bytes per pixel).
   const std::uint8_t* data = nullptr;
-  std::size_t size = 0;     ///< Bytes in data (>= step * height).
+  std::size_t size = 0;  ///< Bytes in data (>= step * height).
 };
 
 /// The parts of a sensor_msgs/CameraInfo that the frame needs.
@@ -54,8 +54,8 @@ struct BridgeParams {
 
 /// One frame from synchronised colour, depth and camera info: sizes must agree (camera_info's
 /// when it gives one). Throws std::invalid_argument naming the message and the problem.
-[[nodiscard]] Frame make_frame(const ImageView& color, const ImageView& depth, const CameraInfoView& info,
-                               const BridgeParams& params);
+[[nodiscard]] Frame make_frame(const ImageView& color, const ImageView& depth,
+                               const CameraInfoView& info, const BridgeParams& params);
 
 /// sensor_msgs/PointField datatype codes used here (the same numbers in ROS 1 and ROS 2).
 enum class FieldType : std::uint8_t { Uint16 = 4, Float32 = 7 };
