@@ -18,6 +18,7 @@ if(OBJRECON_BUILD_ROS)
              COMMAND ${OBJRECON_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_ros_test.py
                      --checker $<TARGET_FILE:ros_node_check>
                      --launch ${PROJECT_SOURCE_DIR}/src/ros/launch/objrecon.launch
+                     --node $<TARGET_FILE:objrecon_node>
                      --launch-arg sync:=${sync}
                      --package-path ${PROJECT_BINARY_DIR}/ros
                      --data ${PROJECT_SOURCE_DIR}/../shared/data)

@@ -60,6 +60,22 @@ def master_up(uri, proc, timeout):
     return False
 
 
+def bad_parameter_is_fatal(node, env):
+    """A second node with ~segmenter:=none must exit 1 with one fatal line naming the parameter."""
+    try:
+        p = subprocess.run([node, "__name:=objrecon_bad", "_segmenter:=none"], env=env, timeout=60,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    except subprocess.TimeoutExpired:
+        print("error: objrecon_node with a bad parameter did not exit within 60 s")
+        return False
+    want = "objrecon_node: ~segmenter: 'none' is not one of geometric, yolact"
+    if p.returncode != 1 or "FATAL" not in p.stdout or want not in p.stdout:
+        print(f"error: objrecon_node with a bad parameter: exit {p.returncode}, expected 1 and a FATAL "
+              f"line containing \"{want}\"; output:\n{p.stdout}")
+        return False
+    return True
+
+
 def tail(path, lines=60):
     text = Path(path).read_text(errors="replace").splitlines()
     return "\n".join(text[-lines:])
@@ -69,6 +85,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--checker", required=True)
     ap.add_argument("--launch", required=True)
+    ap.add_argument("--node", required=True, help="objrecon_node, also started alone with a bad parameter")
     ap.add_argument("--package-path", required=True, help="folder holding the objrecon ROS package")
     ap.add_argument("--data", required=True, help="../shared/data")
     ap.add_argument("--launch-arg", action="append", default=[], help="NAME:=VALUE for roslaunch")
@@ -123,6 +140,8 @@ def main():
                 rc = 1
             if launch.poll() is not None:
                 print(f"error: roslaunch (objrecon_node) exited early with {launch.returncode}")
+                rc = 1
+            if rc == 0 and not bad_parameter_is_fatal(args.node, env):
                 rc = 1
         finally:
             stop(launch)

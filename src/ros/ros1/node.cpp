@@ -210,8 +210,11 @@ class Node {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "objrecon");
+  // Outlives the node: destroying the last NodeHandle shuts roscpp (and its logging) down, which
+  // would swallow the fatal message below.
+  ros::NodeHandle nh, pn("~");
   try {
-    objrecon::ros1::Node node(ros::NodeHandle(), ros::NodeHandle("~"));
+    objrecon::ros1::Node node(nh, pn);
     ros::spin();
   } catch (const std::exception& e) {
     ROS_FATAL_STREAM("objrecon_node: " << e.what());
