@@ -82,6 +82,8 @@ def tail(path, lines=60):
 
 
 def main():
+    # ctest stops a test past its TIMEOUT with SIGTERM: unwind, so that `finally` stops roscore.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     ap = argparse.ArgumentParser()
     ap.add_argument("--checker", required=True)
     ap.add_argument("--launch", required=True)
