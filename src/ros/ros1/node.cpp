@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -64,6 +65,23 @@ struct NodeParams {
     pn.param("sync", sync, sync);
     pn.param("queue_size", queue_size, queue_size);
     pn.param("label_height", label_height, label_height);
+  }
+
+  /// Throws std::invalid_argument naming the parameter (the stage parameters are validated by
+  /// their own structs, the segmenter name by make_segmenter).
+  void validate() const {
+    if (threads < 1) throw std::invalid_argument("~threads must be >= 1");
+    if (queue_size < 1) throw std::invalid_argument("~queue_size must be >= 1");
+    if (!(score_threshold >= 0 && score_threshold <= 1)) {
+      throw std::invalid_argument("~score_threshold must be in [0, 1]");
+    }
+    if (!(label_height > 0)) throw std::invalid_argument("~label_height must be > 0");
+    if (sync != "approximate" && sync != "exact") {
+      throw std::invalid_argument("~sync: '" + sync + "' is not one of approximate, exact");
+    }
+    if (!(std::isfinite(depth_units_per_metre) && depth_units_per_metre > 0)) {
+      throw std::invalid_argument("~depth_units_per_metre must be finite and > 0");
+    }
   }
 };
 
@@ -118,14 +136,8 @@ class Node {
  public:
   Node(ros::NodeHandle nh, ros::NodeHandle pn) : nh_(nh) {
     params_.read(pn);
-    if (params_.threads < 1) throw std::invalid_argument("~threads must be >= 1");
-    if (params_.queue_size < 1) throw std::invalid_argument("~queue_size must be >= 1");
-    if (!(params_.score_threshold >= 0 && params_.score_threshold <= 1)) {
-      throw std::invalid_argument("~score_threshold must be in [0, 1]");
-    }
-    if (!(params_.label_height > 0)) throw std::invalid_argument("~label_height must be > 0");
+    params_.validate();
     bridge_.depth_units_per_metre = params_.depth_units_per_metre;
-    bridge_.validate();
     recon_ = recon_params(params_);
     segmenter_ = make_segmenter(params_);
     style_.text_height = params_.label_height;
@@ -140,12 +152,10 @@ class Node {
       exact_ = std::make_unique<message_filters::Synchronizer<ExactPolicy>>(
           ExactPolicy(q), color_sub_, depth_sub_, info_sub_);
       exact_->registerCallback(&Node::on_frame, this);
-    } else if (params_.sync == "approximate") {
+    } else {
       approx_ = std::make_unique<message_filters::Synchronizer<ApproxPolicy>>(
           ApproxPolicy(q), color_sub_, depth_sub_, info_sub_);
       approx_->registerCallback(&Node::on_frame, this);
-    } else {
-      throw std::invalid_argument("~sync: '" + params_.sync + "' is not one of approximate, exact");
     }
     ROS_INFO_STREAM("objrecon_node: segmenter "
                     << segmenter_->name() << ", depth " << params_.depth << ", bcc " << params_.bcc

@@ -43,9 +43,9 @@ struct BridgeParams {
 /// encoding, a zero size, a step shorter than a row, or a buffer shorter than step * height.
 [[nodiscard]] ColorImage color_from_view(const ImageView& img);
 
-/// Depth in metres from 16UC1 (value / depth_units_per_metre, 0 stays 0) or 32FC1 (metres; NaN,
-/// infinite and non-positive values become 0 = invalid). Big-endian buffers are swapped. Throws
-/// std::invalid_argument "depth image: <problem>" like color_from_view.
+/// Depth in metres from 16UC1 or mono16 (value / depth_units_per_metre, 0 stays 0) or 32FC1
+/// (metres; NaN, infinite and non-positive values become 0 = invalid). Big-endian buffers are
+/// swapped. Throws std::invalid_argument "depth image: <problem>" like color_from_view.
 [[nodiscard]] DepthImage depth_from_view(const ImageView& img, const BridgeParams& params);
 
 /// Intrinsics from K. Throws std::invalid_argument "camera_info: <problem>" when a value is not
