@@ -27,3 +27,10 @@ include(GNUInstallDirs)
 install(TARGETS objrecon_node objrecon_play RUNTIME DESTINATION lib/objrecon)
 install(FILES ${OBJRECON_ROS_PACKAGE_DIR}/package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/objrecon)
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../launch DESTINATION ${CMAKE_INSTALL_DATADIR}/objrecon)
+# roslaunch finds <prefix>/lib/objrecon/ under /usr, and under other prefixes listed in
+# CMAKE_PREFIX_PATH that hold a catkin marker file: install one there (never into /usr).
+install(CODE "
+  if(NOT \"\${CMAKE_INSTALL_PREFIX}\" STREQUAL \"/usr\")
+    file(TOUCH \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/.catkin\")
+    message(STATUS \"Installing: \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/.catkin (ROS workspace marker)\")
+  endif()")
