@@ -14,7 +14,9 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <iostream>
 #include <map>
 #include <set>
 #include <string>
@@ -23,6 +25,7 @@
 #include "objrecon/core/reconstruct.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/segment/geometric.hpp"
+#include "objrecon/segment_dnn/yolact.hpp"
 #include "test_data.hpp"
 
 namespace objrecon {
@@ -111,9 +114,6 @@ class NodeCheck : public ::testing::Test {
     so.path = testing::data_dir() / "ycbv" / "0001";
     auto src = io::open_source(so);
     for (int i = 0; i < 3; ++i) frames_.push_back(*src->next());
-    segment::GeometricParams gp;
-    gp.threads = kThreads;
-    segmenter_ = std::make_unique<segment::GeometricSegmenter>(gp);
     recon_.threads = kThreads;
 
     color_pub_ = nh_.advertise<sensor_msgs::Image>("/camera/color/image_raw", 4);
@@ -137,6 +137,26 @@ class NodeCheck : public ::testing::Test {
              label_sub_.getNumPublishers() > 0 && log_sub_.getNumPublishers() > 0;
     })) << "objrecon_node did not connect to the test's topics within "
         << kTimeoutS << " s";
+    // The node's parameters are on the server once it runs: the oracle uses the same segmenter.
+    std::string seg = "geometric", model;
+    double score = 0.3;
+    ros::param::get("/objrecon/segmenter", seg);
+    ros::param::get("/objrecon/model", model);
+    ros::param::get("/objrecon/score_threshold", score);
+    if (seg == "yolact") {
+      segment_dnn::YolactParams yp;
+      yp.model = model.empty() ? std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" /
+                                     "yolact-ycbv-r18l.yolact"
+                               : std::filesystem::path(model);
+      yp.score_threshold = static_cast<float>(score);
+      yp.threads = kThreads;
+      segmenter_ = std::make_unique<segment_dnn::YolactSegmenter>(yp);
+    } else {
+      ASSERT_EQ(seg, "geometric");
+      segment::GeometricParams gp;
+      gp.threads = kThreads;
+      segmenter_ = std::make_unique<segment::GeometricSegmenter>(gp);
+    }
   }
 
   /// Runs callbacks until `done` or the timeout; true when done.
@@ -180,7 +200,9 @@ class NodeCheck : public ::testing::Test {
   void expect_matches_library(const Frame& f, const ros::Time& t) const {
     const FrameReconstruction rec = reconstruct(f, segmenter_->segment(f), recon_);
     std::vector<const ObjectPoint*> want;
+    std::map<int, std::string> names;
     for (const auto& o : rec.objects) {
+      names[o.id] = o.class_name.empty() ? "object" : o.class_name;
       for (const auto& p : o.points) want.push_back(&p);
     }
     ASSERT_GT(want.size(), 1000u) << "oracle found too few points to be a meaningful check";
@@ -242,7 +264,7 @@ class NodeCheck : public ::testing::Test {
       const auto id = static_cast<std::uint16_t>(k.id);
       ASSERT_TRUE(counts.count(id)) << "label for instance " << k.id << ", which has no points";
       seen.insert(id);
-      EXPECT_EQ(k.text, "object #" + std::to_string(k.id));  // the geometric segmenter has no names
+      EXPECT_EQ(k.text, names[k.id] + " #" + std::to_string(k.id));
       const Eigen::Vector3d c = sums[id] / static_cast<double>(counts[id]);
       EXPECT_NEAR(k.pose.position.x, c.x(), 1e-5);
       EXPECT_NEAR(k.pose.position.y, c.y(), 1e-5);
@@ -251,11 +273,14 @@ class NodeCheck : public ::testing::Test {
       EXPECT_GT(k.color.a, 0.0f);
     }
     EXPECT_EQ(seen.size(), counts.size());
+    std::cout << "frame " << f.id << ": " << m.width << " points, labels";
+    for (std::size_t i = 1; i < a.markers.size(); ++i) std::cout << " '" << a.markers[i].text << "'";
+    std::cout << "\n";
   }
 
   ros::NodeHandle nh_;
   std::vector<Frame> frames_;
-  std::unique_ptr<segment::GeometricSegmenter> segmenter_;
+  std::unique_ptr<segment::InstanceSegmenter> segmenter_;
   ReconstructParams recon_;
   ros::Publisher color_pub_, depth_pub_, info_pub_;
   ros::Subscriber cloud_sub_, label_sub_, log_sub_;

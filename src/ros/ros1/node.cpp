@@ -9,7 +9,6 @@
 #include <message_filters/sync_policies/exact_time.h>
 #include <message_filters/synchronizer.h>
 #include <ros/ros.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
