@@ -4,6 +4,7 @@ add_executable(objrecon
   main.cpp
   segmenters.cpp
   cmd_run.cpp
+  cmd_batch.cpp
   cmd_eval.cpp
   cmd_synth.cpp
   cmd_render.cpp
@@ -16,3 +17,7 @@ target_link_libraries(objrecon PRIVATE objrecon::viz objrecon::io_live)
 # --segmenter yolact: the DNN segmenter; the shipped model is looked up in the source tree too.
 target_link_libraries(objrecon PRIVATE objrecon::segment_dnn objrecon_opencv_dnn)
 target_compile_definitions(objrecon PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+install(TARGETS objrecon RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The shipped YOLACT++ model, where shipped_model_candidates() looks next to an installed bin/.
+install(FILES ${PROJECT_SOURCE_DIR}/models/yolact-ycbv-r18l.yolact DESTINATION ${OBJRECON_INSTALL_MODELSDIR})

@@ -11,6 +11,7 @@
 #include "objrecon/eval/plots.hpp"
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/pipeline/batch_merge.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
 
@@ -59,11 +60,30 @@ std::string series_name(const std::string& dir) {
   return name.empty() ? "recon" : name;
 }
 
+int merge_command(const EvalCliOptions& options) {
+  try {
+    const auto report = pipeline::merge_batch(options.merge);
+    const std::filesystem::path out = options.out.empty() ? options.merge : options.out;
+    std::filesystem::create_directories(out);
+    const std::string md = report.to_markdown();
+    io::write_text_atomic(out / "batch-report.json", report.to_json());
+    io::write_text_atomic(out / "batch-report.md", md);
+    std::fputs(md.c_str(), stdout);
+    std::fprintf(stderr, "wrote batch-report.md and batch-report.json in %s\n", out.string().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int run_eval_command(const EvalCliOptions& options) {
+  if (!options.merge.empty()) return merge_command(options);
   ProgressBar bar("frames evaluated");
   try {
+    if (options.input.empty()) throw std::invalid_argument("eval needs --input SCENE (or --merge ROOT)");
     io::SourceOptions src;
     src.path = options.input;
     src.format = io::parse_format(options.format);

@@ -11,6 +11,7 @@ namespace objrecon::app {
 
 struct EvalCliOptions {
   std::string input;          ///< Scene with ground truth (YCB-Video layout: label.png, poses, models).
+  std::string merge;          ///< Instead of evaluating: the ROOT of `objrecon batch` whose shards to merge.
   std::string recon;          ///< Output folder of `objrecon run`; empty = reconstruct now (below).
   /// Without `recon`: the default pipeline with this segmenter runs on `input` first and writes its
   /// reconstruction to `out` (required then), which is then evaluated.
@@ -27,7 +28,9 @@ struct EvalCliOptions {
 
 /// Evaluates, prints the Table-4 style Markdown to stdout, writes eval.md, eval.json and the plots
 /// stage_ms.svg, errors.svg, coverage.svg (recon first, then each --compare), shows progress on
-/// stderr. Returns the exit code: 0, or 1 after printing "error: <message>".
+/// stderr. With `merge`: merges the shards of a batch, prints the Markdown report and writes
+/// batch-report.md and batch-report.json into `out` (default: the batch root). Returns the exit
+/// code: 0, or 1 after printing "error: <message>".
 int run_eval_command(const EvalCliOptions& options);
 
 }  // namespace objrecon::app

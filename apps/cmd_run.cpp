@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <memory>
@@ -32,22 +33,70 @@ void print_table(const pipeline::RunSummary& s) {
 
 }  // namespace
 
+void add_source_options(CLI::App& cmd, RunCliOptions& o) {
+  cmd.add_option("--format", o.format, "auto|ycbv|tum|folder")->capture_default_str();
+  cmd.add_option("--depth-scale", o.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
+  cmd.add_option("--tum-intrinsics", o.tum_intrinsics, "TUM: fr1|fr2|fr3|default or a file");
+}
+
+void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
+  add_segmenter_options(cmd, o.segmenter);
+  auto& v = o.recon.vjtr;
+  cmd.add_option("--points", o.points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
+  cmd.add_option("--stride", v.stride, "Stride selection: k = w / stride")->capture_default_str();
+  cmd.add_option("--depth", o.depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface")->capture_default_str();
+  cmd.add_option("--bcc", o.bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();
+  cmd.add_option("--lambda", o.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
+  cmd.add_option("--neighbor-fraction", o.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
+      ->capture_default_str();
+  cmd.add_option("--band", v.band_px, "VJTR: contour band checked against the surface, px")->capture_default_str();
+  cmd.add_option("--support", v.support_radius, "VJTR: surface fit half-window, px")->capture_default_str();
+  cmd.add_option("--tol-abs", v.tol_abs_m, "VJTR: absolute depth tolerance, m")->capture_default_str();
+  cmd.add_option("--fill-radius", v.max_fill_radius, "VJTR: furthest fill from the surface, px")->capture_default_str();
+  cmd.add_option("--drop-within", v.drop_within_px, "VJTR: drop points this close to the contour, px");
+  cmd.add_option("--drop-filled-within", v.drop_filled_within_px,
+                 "VJTR: drop filled (not measured) points this close to the contour, px");
+  cmd.add_option("--grazing-rms", v.grazing_rms_factor,
+                 "VJTR: grazing points are dropped only where depth is noisier than this many sigma(z)")
+      ->capture_default_str();
+  cmd.add_option("--max-tilt", v.max_tilt_deg, "VJTR: drop contour points on surfaces tilted more, deg")
+      ->capture_default_str();
+  cmd.add_flag("--quadric-fit", v.quadratic, "VJTR: fit quadrics, not planes, to the surface");
+  cmd.add_flag("--normalize", o.recon.normalize, "Write Eq. (12)-(14) normalised coordinates, not metres");
+  cmd.add_option("--threads", o.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
+  cmd.add_option("--export", o.export_format, "Also write each object to OUT/objects/: none|ply|pcd")
+      ->capture_default_str();
+  cmd.add_option("--max-frames", o.max_frames, "Stop after N frames (0 = all)")->capture_default_str();
+}
+
+io::SourceOptions source_options(const RunCliOptions& o) {
+  io::SourceOptions so;
+  so.path = o.input;
+  so.format = io::parse_format(o.format);
+  so.depth_scale = o.depth_scale;
+  so.tum_intrinsics = o.tum_intrinsics;
+  return so;
+}
+
+pipeline::RunOptions pipeline_options(const RunCliOptions& o) {
+  pipeline::RunOptions ro;
+  ro.out_dir = o.out;
+  ro.recon = o.recon;
+  ro.recon.vjtr.selection = parse_point_selection(o.points);
+  ro.recon.vjtr.depth = parse_depth_mode(o.depth);
+  ro.recon.bcc.mode = parse_bcc_mode(o.bcc);
+  ro.max_frames = o.max_frames;
+  ro.export_format = pipeline::parse_export_format(o.export_format);
+  ro.validate();
+  return ro;
+}
+
 int run_command(const RunCliOptions& o) {
   try {
-    io::SourceOptions so;
-    so.path = o.input;
-    so.format = io::parse_format(o.format);
-    so.depth_scale = o.depth_scale;
-    so.tum_intrinsics = o.tum_intrinsics;
-    auto source = io::open_source(so);
+    auto ro = pipeline_options(o);
+    auto source = io::open_source(source_options(o));
     auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
-    pipeline::RunOptions ro;
-    ro.out_dir = o.out;
-    ro.recon = o.recon;
     ro.segmenter_name = seg->name();
-    ro.max_frames = o.max_frames;
-    ro.export_format = pipeline::parse_export_format(o.export_format);
-    ro.validate();
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");
     const auto summary = pipeline::run(*source, *seg, ro, [&](std::size_t d, std::size_t t) { bar.update(d, t); });

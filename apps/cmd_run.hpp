@@ -5,7 +5,13 @@
 #include <string>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/pipeline/runner.hpp"
 #include "segmenters.hpp"
+
+namespace CLI {
+class App;
+}
 
 namespace objrecon::app {
 
@@ -18,8 +24,22 @@ struct RunCliOptions {
   double depth_scale = 1000.0;
   std::size_t max_frames = 0;
   std::string export_format = "none";
+  std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
   ReconstructParams recon;
 };
+
+/// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.
+void add_source_options(CLI::App& cmd, RunCliOptions& o);
+
+/// The pipeline's options (segmenter, VJTR, BCC-Drop, --threads, --export, --max-frames), into `o`.
+void add_pipeline_options(CLI::App& cmd, RunCliOptions& o);
+
+/// How to open `o.input`; throws std::invalid_argument for an unknown format.
+[[nodiscard]] io::SourceOptions source_options(const RunCliOptions& o);
+
+/// The pipeline options of `o` (out_dir = o.out, no segmenter name yet), validated; throws
+/// std::invalid_argument for an unknown mode or a bad value.
+[[nodiscard]] pipeline::RunOptions pipeline_options(const RunCliOptions& o);
 
 /// Runs the pipeline; returns the process exit code. Errors print one line and return 1.
 int run_command(const RunCliOptions& options);

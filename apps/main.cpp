@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "cmd_batch.hpp"
 #include "cmd_eval.hpp"
 #include "cmd_record.hpp"
 #include "cmd_render.hpp"
@@ -24,46 +25,28 @@ int main(int argc, char** argv) {
 
   app::RunCliOptions run;
   run.recon.threads = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
-  std::string points = "stride", bcc = "cluster", depth = "surface";
   auto* r = app.add_subcommand("run", "Reconstruct every object of every frame of a recording");
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();
-  r->add_option("--format", run.format, "auto|ycbv|tum|folder")->capture_default_str();
-  app::add_segmenter_options(*r, run.segmenter);
-  r->add_option("--points", points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
-  r->add_option("--stride", run.recon.vjtr.stride, "Stride selection: k = w / stride")->capture_default_str();
-  r->add_option("--depth", depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface")->capture_default_str();
-  r->add_option("--bcc", bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();
-  r->add_option("--lambda", run.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
-  r->add_option("--neighbor-fraction", run.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
-      ->capture_default_str();
-  r->add_option("--band", run.recon.vjtr.band_px, "VJTR: contour band checked against the surface, px")
-      ->capture_default_str();
-  r->add_option("--support", run.recon.vjtr.support_radius, "VJTR: surface fit half-window, px")->capture_default_str();
-  r->add_option("--tol-abs", run.recon.vjtr.tol_abs_m, "VJTR: absolute depth tolerance, m")->capture_default_str();
-  r->add_option("--fill-radius", run.recon.vjtr.max_fill_radius, "VJTR: furthest fill from the surface, px")
-      ->capture_default_str();
-  r->add_option("--drop-within", run.recon.vjtr.drop_within_px, "VJTR: drop points this close to the contour, px");
-  r->add_option("--drop-filled-within", run.recon.vjtr.drop_filled_within_px,
-                "VJTR: drop filled (not measured) points this close to the contour, px");
-  r->add_option("--grazing-rms", run.recon.vjtr.grazing_rms_factor,
-                "VJTR: grazing points are dropped only where depth is noisier than this many sigma(z)")
-      ->capture_default_str();
-  r->add_option("--max-tilt", run.recon.vjtr.max_tilt_deg, "VJTR: drop contour points on surfaces tilted more, deg")
-      ->capture_default_str();
-  r->add_flag("--quadric-fit", run.recon.vjtr.quadratic, "VJTR: fit quadrics, not planes, to the surface");
-  r->add_flag("--normalize", run.recon.normalize, "Write Eq. (12)-(14) normalised coordinates, not metres");
+  app::add_source_options(*r, run);
+  app::add_pipeline_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
-  r->add_option("--threads", run.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
-  r->add_option("--export", run.export_format, "Also write each object to OUT/objects/: none|ply|pcd")
-      ->capture_default_str();
-  r->add_option("--max-frames", run.max_frames, "Stop after N frames (0 = all)")->capture_default_str();
-  r->add_option("--depth-scale", run.depth_scale, "Plain folder: depth value / scale = metres")
-      ->capture_default_str();
-  r->add_option("--tum-intrinsics", run.tum_intrinsics, "TUM: fr1|fr2|fr3|default or a file");
+
+  app::BatchCliOptions bt;
+  bt.run.recon.threads = run.recon.threads;
+  auto* b = app.add_subcommand("batch", "Reconstruct one shard of a list of sequences (a stateless cluster worker)");
+  b->add_option("--list", bt.list,
+                "File, one sequence a line: PATH [--format F] [--depth-scale S] [--tum-intrinsics T] [--name N]; "
+                "'#' starts a comment; relative paths are relative to the file")
+      ->required();
+  b->add_option("--shard", bt.shard, "i/N: this worker takes the list positions p with p % N == i")->capture_default_str();
+  b->add_option("--out", bt.out, "ROOT: ROOT/<name>/ per sequence (summary.json last), ROOT/shards/")->required();
+  app::add_pipeline_options(*b, bt.run);
 
   app::EvalCliOptions ev;
   auto* e = app.add_subcommand("eval", "Evaluate a reconstruction against the posed meshes of a scene");
-  e->add_option("--input", ev.input, "YCB-Video-layout scene with poses and models")->required();
+  auto* e_input = e->add_option("--input", ev.input, "YCB-Video-layout scene with poses and models (required unless --merge)");
+  e->add_option("--merge", ev.merge, "Merge the shards of `objrecon batch --out ROOT` into ROOT/batch-report.{md,json}")
+      ->excludes(e_input);
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
   app::add_segmenter_options(*e, ev.segmenter, e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
@@ -138,17 +121,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& err) {
     return app.exit(err);
   }
-  if (r->parsed()) {
-    try {
-      run.recon.vjtr.selection = parse_point_selection(points);
-      run.recon.vjtr.depth = parse_depth_mode(depth);
-      run.recon.bcc.mode = parse_bcc_mode(bcc);
-    } catch (const std::exception& ex) {
-      std::fprintf(stderr, "error: %s\n", ex.what());
-      return 1;
-    }
-    return app::run_command(run);
-  }
+  if (r->parsed()) return app::run_command(run);
+  if (b->parsed()) return app::run_batch_command(bt);
   if (e->parsed()) return app::run_eval_command(ev);
   if (sy->parsed()) return app::run_synth_command(syn);
   if (rn->parsed()) return app::run_render_command(rd);

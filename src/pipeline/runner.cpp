@@ -150,6 +150,8 @@ ExportFormat parse_export_format(const std::string& s) {
   throw std::invalid_argument("unknown export format '" + s + "' (expected ply or pcd)");
 }
 
+std::string parameters_json(const RunOptions& options) { return params_json(options).dump(); }
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   const std::size_t h = v.size() / 2;
@@ -261,6 +263,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
           for (const auto& o : item->rec.objects) {
             sum.points += o.points.size();
             sum.dropped += o.dropped.size();
+            if (!o.points.empty()) ++sum.objects;
           }
           done = sum.per_frame.size();
         }
@@ -314,6 +317,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
            {"wall_s", sum.wall_s},
            {"points", sum.points},
            {"dropped", sum.dropped},
+           {"objects", sum.objects},
            {"parameters", params_json(options)}};
     io::write_text_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");
   }

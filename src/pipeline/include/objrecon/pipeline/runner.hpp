@@ -32,6 +32,7 @@ struct RunSummary {
   double fps_compute = 0;      ///< 1000 / median(segment + vjtr + bcc_drop).
   double fps_end_to_end = 0;   ///< frames / wall_s.
   std::size_t points = 0, dropped = 0;
+  std::size_t objects = 0;     ///< Objects (summed over frames) left with at least one point.
 };
 
 /// Per-object export besides the standard outputs.
@@ -63,6 +64,9 @@ using Progress = std::function<void(std::size_t, std::size_t)>;
 /// The per-frame JSON document (instances, stage_ms, parameters), as written to FID.json.
 [[nodiscard]] std::string frame_json(const Frame& frame, const FrameReconstruction& rec,
                                      const StageTimes& t, const RunOptions& options);
+
+/// The "parameters" object of FID.json and summary.json (segmenter, VJTR, BCC-Drop, threads), as JSON text.
+[[nodiscard]] std::string parameters_json(const RunOptions& options);
 
 /// Median of a sample (0 for an empty one).
 [[nodiscard]] double median(std::vector<double> v);
