@@ -8,6 +8,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(OBJRECON_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OBJRECON_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# The installed CMake package and the .deb are made of shared libraries (see cmake/ObjreconInstall.cmake).
+option(BUILD_SHARED_LIBS "Build the objrecon libraries as shared libraries" ON)
+
+include(GNUInstallDirs)
+# Installed programs and libraries find the objrecon libraries relative to themselves, so an
+# install prefix can be moved (cmake --install --prefix, the .deb's /usr).
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(cmake/ObjreconInstall.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -26,6 +34,8 @@ add_subdirectory(src/pipeline)
 add_subdirectory(src/viz)
 add_subdirectory(src/eval)
 add_subdirectory(apps)
+objrecon_install_package()
+include(cmake/ObjreconCPack.cmake)
 
 if(OBJRECON_BUILD_TESTS)
   enable_testing()

@@ -11,5 +11,7 @@ add_library(objrecon_core
   mesh_distance.cpp
 )
 add_library(objrecon::core ALIAS objrecon_core)
-target_include_directories(objrecon_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_core PUBLIC Eigen3::Eigen PRIVATE objrecon_warnings)
+objrecon_install_library(objrecon_core core)

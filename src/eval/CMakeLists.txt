@@ -12,6 +12,8 @@ add_library(objrecon_eval
   segmentation_report.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
-target_include_directories(objrecon_eval PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_eval PUBLIC objrecon::core objrecon::io
                       PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)
+objrecon_install_library(objrecon_eval eval)

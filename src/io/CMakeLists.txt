@@ -39,7 +39,8 @@ add_library(objrecon_io
   ycbv_source.cpp
 )
 add_library(objrecon::io ALIAS objrecon_io)
-target_include_directories(objrecon_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_io PUBLIC objrecon::core
                       PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)
 
@@ -62,3 +63,4 @@ if(OBJRECON_FREENECT_INCLUDE_DIR AND OBJRECON_FREENECT_LIBRARY)
 else()
   message(STATUS "objrecon::io: libfreenect not found, no Kinect v1 source (`--input live` reports that)")
 endif()
+objrecon_install_library(objrecon_io io)

@@ -10,5 +10,7 @@ add_library(objrecon_segment
   masks.cpp
 )
 add_library(objrecon::segment ALIAS objrecon_segment)
-target_include_directories(objrecon_segment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_segment PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_segment PUBLIC objrecon::core PRIVATE Threads::Threads objrecon_warnings)
+objrecon_install_library(objrecon_segment segment)

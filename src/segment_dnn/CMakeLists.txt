@@ -38,7 +38,9 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
   set_source_files_properties(gemm_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   target_compile_definitions(objrecon_segment_dnn PRIVATE OBJRECON_HAVE_AVX2_GEMM)
 endif()
-target_include_directories(objrecon_segment_dnn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_segment_dnn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_segment_dnn
   PUBLIC objrecon::segment objrecon::core
   PRIVATE objrecon_opencv_dnn nlohmann_json::nlohmann_json objrecon_warnings)
+objrecon_install_library(objrecon_segment_dnn segment_dnn)

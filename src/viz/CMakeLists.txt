@@ -17,7 +17,8 @@ add_library(objrecon_viz
   scene.cpp
 )
 add_library(objrecon::viz ALIAS objrecon_viz)
-target_include_directories(objrecon_viz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(objrecon_viz PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(objrecon_viz SYSTEM PUBLIC ${OBJRECON_GLCOREARB_DIR})
 target_link_libraries(objrecon_viz PUBLIC objrecon::core objrecon::io Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)
@@ -36,3 +37,4 @@ if(OBJRECON_GLFW_FOUND)
 else()
   message(WARNING "objrecon::viz: GLFW not found (libglfw3-dev): no `objrecon view`")
 endif()
+objrecon_install_library(objrecon_viz viz)
