@@ -16,6 +16,9 @@ include(GNUInstallDirs)
 # install prefix can be moved (cmake --install --prefix, the .deb's /usr).
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 include(cmake/ObjreconInstall.cmake)
+# `cmake --install` / cpack install what is built and do not build everything first (tests and
+# benchmarks are not installed); scripts/package builds the installed targets.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
