@@ -10,7 +10,7 @@ add_test(NAME package_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer -DSCENE=${objrecon_data}/ycbv/0001 -DMIN_OBJECTS=3
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer.cmake)
-set_tests_properties(package_consumer PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+set_tests_properties(package_consumer PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP: shared data missing" TIMEOUT 900)
 
 add_test(NAME batch_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards.sh $<TARGET_FILE:objrecon>
                                    ${CMAKE_CURRENT_BINARY_DIR}/shards)

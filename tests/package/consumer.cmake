@@ -1,12 +1,13 @@
 # ctest: installs the build into a temporary prefix, builds tests/consumer against it out of tree,
 # runs the installed `objrecon --help` and the consumer on a real frame.
-# -D BUILD_DIR, SOURCE_DIR, WORK_DIR, SCENE, MIN_OBJECTS. Exit code 77 = skipped (no data, outside CI).
+# -D BUILD_DIR, SOURCE_DIR, WORK_DIR, SCENE, MIN_OBJECTS. Prints "SKIP: ..." (ctest's
+# SKIP_REGULAR_EXPRESSION) when the data is missing outside CI.
 if(NOT EXISTS "${SCENE}")
   if("$ENV{CI}" STREQUAL "true")
     message(FATAL_ERROR "shared data missing: ${SCENE}")
   endif()
   message("SKIP: shared data missing (${SCENE}); set OBJRECON_DATA_DIR or place ../shared beside the repository")
-  cmake_language(EXIT 77)
+  return()
 endif()
 
 function(step)
