@@ -88,6 +88,16 @@ mv "$W/shard0.json" "$W/three/shards/shard-0-of-3.json"
 if "$B" eval --merge "$W/three" >/dev/null 2>"$W/mixed.log"; then fail "merged shards of 2 and 3"; fi
 grep -q "a shard of 2" "$W/mixed.log" || { cat "$W/mixed.log"; fail "message for mixed shard counts"; }
 
+# A sequence that cannot be read fails alone: the others are done, the worker exits 1 naming
+# it, and the merge refuses the batch.
+printf '%s\n' data/seq1 data/missing >"$W/fail.txt"
+if "$B" batch --list "$W/fail.txt" --out "$W/fail" --threads 1 2>"$W/fail.log"; then fail "a failed sequence gave exit 0"; fi
+grep -q "missing: FAILED: .*does not exist" "$W/fail.log" || { cat "$W/fail.log"; fail "no FAILED line"; }
+grep -q "^error: 1 of the shard's 2 sequences failed (missing)" "$W/fail.log" || fail "no final error line"
+[ -f "$W/fail/seq1/summary.json" ] || fail "seq1 not done next to a failing sequence"
+if "$B" eval --merge "$W/fail" >/dev/null 2>"$W/fail-merge.log"; then fail "merged a failed batch"; fi
+grep -q "sequence 'missing' failed in shard 0" "$W/fail-merge.log" || { cat "$W/fail-merge.log"; fail "merge message"; }
+
 # Bad arguments: one error line, exit 1.
 for bad in "--shard 3/3" "--shard x" "--shard 1/0"; do
   # shellcheck disable=SC2086
@@ -98,4 +108,4 @@ echo "data/seq1" >"$W/dup.txt"
 echo "other/seq1" >>"$W/dup.txt"
 if "$B" batch --list "$W/dup.txt" --out "$W/bad" 2>"$W/bad.log"; then fail "accepted two sequences named seq1"; fi
 grep -q "two sequences are named 'seq1'" "$W/bad.log" || { cat "$W/bad.log"; fail "duplicate-name message"; }
-echo "PASS: 5 sequences, 3 shards = 1 run; rerun skips; half-done redone; merge checks"
+echo "PASS: 5 sequences, 3 shards = 1 run; rerun skips; half-done redone; failures isolated; merge checks"
