@@ -23,6 +23,17 @@ if(OBJRECON_BUILD_ROS AND NOT OBJRECON_ROS1_FOUND)
                       "by pkg-config (Debian 12: libroscpp-dev libmessage-filters-dev libsensor-msgs-dev "
                       "libvisualization-msgs-dev)")
 endif()
+# The installed CMake package and the .deb are made of shared libraries (see cmake/ObjreconInstall.cmake).
+option(BUILD_SHARED_LIBS "Build the objrecon libraries as shared libraries" ON)
+
+include(GNUInstallDirs)
+# Installed programs and libraries find the objrecon libraries relative to themselves, so an
+# install prefix can be moved (cmake --install --prefix, the .deb's /usr).
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(cmake/ObjreconInstall.cmake)
+# `cmake --install` / cpack install what is built and do not build everything first (tests and
+# benchmarks are not installed); scripts/package builds the installed targets.
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -42,6 +53,8 @@ add_subdirectory(src/viz)
 add_subdirectory(src/eval)
 add_subdirectory(src/ros)
 add_subdirectory(apps)
+objrecon_install_package()
+include(cmake/ObjreconCPack.cmake)
 
 if(OBJRECON_BUILD_TESTS)
   enable_testing()
