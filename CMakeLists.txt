@@ -24,6 +24,18 @@ if(OBJRECON_BUILD_ROS AND NOT OBJRECON_ROS1_FOUND)
                       "libvisualization-msgs-dev)")
 endif()
 
+# Python bindings (python/): built for OBJRECON_PYTHON (Debian's python3, which has numpy), on by
+# default when pybind11 (pybind11-dev) is found. The static libraries are then position
+# independent, since the module links them into a shared object.
+set(OBJRECON_PYTHON /usr/bin/python3 CACHE FILEPATH "Python that the tests run and the bindings are built for")
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE ${OBJRECON_PYTHON})
+find_package(pybind11 2.6 CONFIG QUIET)
+option(OBJRECON_BUILD_PYTHON "Build the Python module objrecon (needs pybind11)" ${pybind11_FOUND})
+if(OBJRECON_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
@@ -42,6 +54,9 @@ add_subdirectory(src/viz)
 add_subdirectory(src/eval)
 add_subdirectory(src/ros)
 add_subdirectory(apps)
+if(OBJRECON_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(OBJRECON_BUILD_TESTS)
   enable_testing()
