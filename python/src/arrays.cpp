@@ -106,8 +106,10 @@ DepthImage depth_from(py::handle obj, double depth_scale, const char* what) {
     if (!std::isfinite(depth_scale) || depth_scale <= 0)
       throw py::value_error(std::string(what) + ": depth_scale must be finite and > 0, got " +
                             std::to_string(depth_scale));
+    // value * (1 / scale) in single precision, as io::read_depth (OpenCV convertTo) computes it.
+    const auto k = static_cast<float>(1.0 / depth_scale);
     const auto* src = static_cast<const std::uint16_t*>(a.data());
-    for (std::size_t i = 0; i < n; ++i) img.data[i] = static_cast<float>(src[i] / depth_scale);
+    for (std::size_t i = 0; i < n; ++i) img.data[i] = static_cast<float>(src[i]) * k;
     return img;
   }
   if (is_kind(a, 'f') && (a.itemsize() == 4 || a.itemsize() == 8)) {

@@ -6,3 +6,14 @@ add_test(NAME python_training
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.cmake
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/training)
 set_tests_properties(python_training PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "objrecon-skip:")
+
+# The Python bindings (python/) under pytest with the module from the build tree; the CLI is the
+# oracle of its parity tests.
+if(OBJRECON_BUILD_PYTHON)
+  add_test(NAME python_bindings
+           COMMAND ${CMAKE_COMMAND} -DPYTHON=${OBJRECON_PYTHON} -DTESTS=${PROJECT_SOURCE_DIR}/python/tests
+                   "-DIMPORTS=numpy, pytest, cv2, objrecon" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_pytest.cmake
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_bindings PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "objrecon-skip:"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OBJRECON_CLI=$<TARGET_FILE:objrecon>")
+endif()

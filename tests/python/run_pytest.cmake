@@ -1,10 +1,14 @@
-# Runs pytest on -DTESTS with -DPYTHON. When torch, torchvision, onnx, cv2 or pytest cannot be
-# imported it fails under CI=true and is skipped elsewhere, with the reason.
-execute_process(COMMAND "${PYTHON}" -c "import torch, torchvision, onnx, cv2, numpy, pytest"
+# Runs pytest on -DTESTS with -DPYTHON. When the modules of -DIMPORTS (comma-separated; default
+# torch, torchvision, onnx, cv2, numpy, pytest) cannot be imported it fails under CI=true and is
+# skipped elsewhere, with the reason.
+if(NOT DEFINED IMPORTS)
+  set(IMPORTS "torch, torchvision, onnx, cv2, numpy, pytest")
+endif()
+execute_process(COMMAND "${PYTHON}" -c "import ${IMPORTS}"
                 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   string(STRIP "${err}" err)
-  set(reason "${PYTHON} cannot import torch, torchvision, onnx, cv2, numpy and pytest (scripts/deps installs them): ${err}")
+  set(reason "${PYTHON} cannot import ${IMPORTS} (scripts/deps installs them): ${err}")
   if("$ENV{CI}" STREQUAL "true")
     message(FATAL_ERROR "${reason}")
   endif()
