@@ -26,8 +26,8 @@ std::string shape_text(const py::array& a) {
 
 void require_2d(const py::array& a, const char* what, const char* expected) {
   if (a.ndim() != 2)
-    throw py::value_error(std::string(what) + ": expected a " + expected + " array of shape (H, W), got shape " +
-                          shape_text(a));
+    throw py::value_error(std::string(what) + ": expected a " + expected +
+                          " array of shape (H, W), got shape " + shape_text(a));
 }
 
 int dim(const py::array& a, int i) { return static_cast<int>(a.shape(i)); }
@@ -36,15 +36,19 @@ bool is_kind(const py::array& a, char kind) { return a.dtype().kind() == kind; }
 
 }  // namespace
 
-std::string size_text(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
+std::string size_text(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
 
 py::dtype point_dtype() {
   const ObjectPoint p;
   const auto* base = reinterpret_cast<const char*>(&p);
   auto off = [&](const void* field) { return static_cast<const char*>(field) - base; };
   py::list names, formats, offsets;
-  names.append("xyz"), formats.append(py::make_tuple("<f4", py::make_tuple(3))), offsets.append(off(p.p.data()));
-  names.append("rgb"), formats.append(py::make_tuple("u1", py::make_tuple(3))), offsets.append(off(&p.color));
+  names.append("xyz"), formats.append(py::make_tuple("<f4", py::make_tuple(3))),
+      offsets.append(off(p.p.data()));
+  names.append("rgb"), formats.append(py::make_tuple("u1", py::make_tuple(3))),
+      offsets.append(off(&p.color));
   names.append("u"), formats.append("<u2"), offsets.append(off(&p.u));
   names.append("v"), formats.append("<u2"), offsets.append(off(&p.v));
   names.append("instance"), formats.append("<u2"), offsets.append(off(&p.instance));
@@ -68,7 +72,8 @@ py::array point_view(const std::vector<ObjectPoint>& points, py::handle owner) {
 template <typename T>
 py::array image_view(const Image<T>& img, py::handle owner, bool writable) {
   const auto w = static_cast<py::ssize_t>(img.width), h = static_cast<py::ssize_t>(img.height);
-  py::array a(py::dtype::of<T>(), {h, w}, {w * static_cast<py::ssize_t>(sizeof(T)), static_cast<py::ssize_t>(sizeof(T))},
+  py::array a(py::dtype::of<T>(), {h, w},
+              {w * static_cast<py::ssize_t>(sizeof(T)), static_cast<py::ssize_t>(sizeof(T))},
               img.data.data(), owner);
   if (!writable) a.attr("setflags")(py::arg("write") = false);
   return a;
@@ -80,7 +85,8 @@ template py::array image_view(const Image<std::uint8_t>&, py::handle, bool);
 template <>
 py::array image_view(const Image<Rgb8>& img, py::handle owner, bool writable) {
   const auto w = static_cast<py::ssize_t>(img.width), h = static_cast<py::ssize_t>(img.height);
-  py::array a(py::dtype::of<std::uint8_t>(), {h, w, py::ssize_t{3}}, {w * 3, py::ssize_t{3}, py::ssize_t{1}},
+  py::array a(py::dtype::of<std::uint8_t>(), {h, w, py::ssize_t{3}},
+              {w * 3, py::ssize_t{3}, py::ssize_t{1}},
               reinterpret_cast<const std::uint8_t*>(img.data.data()), owner);
   if (!writable) a.attr("setflags")(py::arg("write") = false);
   return a;
@@ -89,9 +95,11 @@ py::array image_view(const Image<Rgb8>& img, py::handle owner, bool writable) {
 ColorImage color_from(py::handle obj, const char* what) {
   py::array a = as_contiguous(obj);
   if (a.ndim() != 3 || a.shape(2) != 3)
-    throw py::value_error(std::string(what) + ": expected an RGB array of shape (H, W, 3), got shape " + shape_text(a));
+    throw py::value_error(std::string(what) +
+                          ": expected an RGB array of shape (H, W, 3), got shape " + shape_text(a));
   if (!is_kind(a, 'u') || a.itemsize() != 1)
-    throw py::value_error(std::string(what) + ": expected dtype uint8 (8-bit RGB), got " + dtype_name(a));
+    throw py::value_error(std::string(what) + ": expected dtype uint8 (8-bit RGB), got " +
+                          dtype_name(a));
   ColorImage img(dim(a, 1), dim(a, 0));
   std::memcpy(img.data.data(), a.data(), img.size() * sizeof(Rgb8));
   return img;
@@ -124,9 +132,11 @@ DepthImage depth_from(py::handle obj, double depth_scale, const char* what) {
     return img;
   }
   if (a.itemsize() == 1)
-    throw py::value_error(std::string(what) + ": 8-bit depth (" + dtype_name(a) +
-                          ") has no metric range; pass uint16 (value / depth_scale = metres) or float32 metres");
-  throw py::value_error(std::string(what) + ": expected dtype uint16 or float32/float64 (metres), got " +
+    throw py::value_error(
+        std::string(what) + ": 8-bit depth (" + dtype_name(a) +
+        ") has no metric range; pass uint16 (value / depth_scale = metres) or float32 metres");
+  throw py::value_error(std::string(what) +
+                        ": expected dtype uint16 or float32/float64 (metres), got " +
                         dtype_name(a));
 }
 
@@ -138,8 +148,8 @@ LabelImage label_from(py::handle obj, const char* what) {
   if (a.size() > 0) {
     const auto lo = a.attr("min")().cast<long long>(), hi = a.attr("max")().cast<long long>();
     if (lo < 0 || hi > 65535)
-      throw py::value_error(std::string(what) + ": values must lie in 0..65535, got " + std::to_string(lo) + ".." +
-                            std::to_string(hi));
+      throw py::value_error(std::string(what) + ": values must lie in 0..65535, got " +
+                            std::to_string(lo) + ".." + std::to_string(hi));
   }
   py::array u16 = numpy().attr("ascontiguousarray")(a, py::arg("dtype") = "uint16");
   LabelImage img(dim(a, 1), dim(a, 0));
@@ -151,7 +161,8 @@ MaskImage mask_from(py::handle obj, const char* what) {
   py::array a = as_contiguous(obj);
   require_2d(a, what, "mask");
   if (!is_kind(a, 'b') && !is_kind(a, 'u') && !is_kind(a, 'i'))
-    throw py::value_error(std::string(what) + ": expected a bool or integer mask, got " + dtype_name(a));
+    throw py::value_error(std::string(what) + ": expected a bool or integer mask, got " +
+                          dtype_name(a));
   py::array nz = numpy().attr("ascontiguousarray")(a.attr("__ne__")(0), py::arg("dtype") = "uint8");
   MaskImage img(dim(a, 1), dim(a, 0));
   std::memcpy(img.data.data(), nz.data(), img.size());
@@ -165,10 +176,12 @@ Intrinsics intrinsics_from(py::handle obj) {
   } else {
     py::array a = numpy().attr("asarray")(obj, py::arg("dtype") = "float64");
     if (a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
-      throw py::value_error("K: expected an Intrinsics or a 3x3 camera matrix, got shape " + shape_text(a));
+      throw py::value_error("K: expected an Intrinsics or a 3x3 camera matrix, got shape " +
+                            shape_text(a));
     auto m = a.unchecked<double, 2>();
     if (m(1, 0) != 0 || m(2, 0) != 0 || m(2, 1) != 0 || m(2, 2) != 1)
-      throw py::value_error("K: a camera matrix has the form [[fx, skew, cx], [0, fy, cy], [0, 0, 1]] (Eq. 1)");
+      throw py::value_error(
+          "K: a camera matrix has the form [[fx, skew, cx], [0, fy, cy], [0, 0, 1]] (Eq. 1)");
     K.fx = m(0, 0), K.skew = m(0, 1), K.cx = m(0, 2), K.fy = m(1, 1), K.cy = m(1, 2);
   }
   K.validate();
@@ -179,8 +192,10 @@ std::vector<Eigen::Vector3f> xyz_from(py::handle obj, const char* what) {
   py::array a = numpy().attr("asarray")(obj);
   if (a.dtype().attr("names").is_none() == false) a = a[py::str("xyz")];
   if (a.ndim() != 2 || a.shape(1) != 3)
-    throw py::value_error(std::string(what) + ": expected points of shape (N, 3) or a point array with 'xyz', got shape " +
-                          shape_text(a));
+    throw py::value_error(
+        std::string(what) +
+        ": expected points of shape (N, 3) or a point array with 'xyz', got shape " +
+        shape_text(a));
   if (!is_kind(a, 'f'))
     throw py::value_error(std::string(what) + ": expected a float dtype, got " + dtype_name(a));
   py::array_t<float, py::array::c_style | py::array::forcecast> f(a);

@@ -32,8 +32,8 @@ template <>
 /// A read-only 1-D view of a vector of `T` (a NumPy scalar type) that keeps `owner` alive.
 template <typename T>
 [[nodiscard]] py::array vector_view(const std::vector<T>& v, py::handle owner) {
-  py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(v.size())}, {static_cast<py::ssize_t>(sizeof(T))},
-              v.data(), owner);
+  py::array a(py::dtype::of<T>(), {static_cast<py::ssize_t>(v.size())},
+              {static_cast<py::ssize_t>(sizeof(T))}, v.data(), owner);
   a.attr("setflags")(py::arg("write") = false);
   return a;
 }

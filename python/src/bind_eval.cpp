@@ -32,16 +32,18 @@ void bind_run(py::module_& m) {
       .def_readonly("dropped", &pipeline::RunSummary::dropped)
       .def_property_readonly("stage_ms", [](const pipeline::RunSummary& s) {
         py::dict d;
-        d["read"] = stats_dict(s.read), d["segment"] = stats_dict(s.segment), d["vjtr"] = stats_dict(s.vjtr);
-        d["bcc_drop"] = stats_dict(s.bcc_drop), d["write"] = stats_dict(s.write), d["compute"] = stats_dict(s.compute);
+        d["read"] = stats_dict(s.read), d["segment"] = stats_dict(s.segment),
+        d["vjtr"] = stats_dict(s.vjtr);
+        d["bcc_drop"] = stats_dict(s.bcc_drop), d["write"] = stats_dict(s.write),
+        d["compute"] = stats_dict(s.compute);
         return d;
       });
 
   m.def(
       "run",
-      [](io::FrameSource& source, const std::filesystem::path& out, py::handle segmenter, py::handle segmenter_params,
-         std::size_t max_frames, const std::string& export_format, int io_nice, py::handle params,
-         const py::kwargs& kw) {
+      [](io::FrameSource& source, const std::filesystem::path& out, py::handle segmenter,
+         py::handle segmenter_params, std::size_t max_frames, const std::string& export_format,
+         int io_nice, py::handle params, const py::kwargs& kw) {
         pipeline::RunOptions o;
         o.recon = params_arg<ReconstructParams>(params, kw);
         const py::dict sp = kwargs_arg(segmenter_params, "segmenter_params");
@@ -57,15 +59,20 @@ void bind_run(py::module_& m) {
         return pipeline::run(source, *seg, o);
       },
       py::arg("source"), py::arg("out"), py::kw_only(), py::arg("segmenter") = "geometric",
-      py::arg("segmenter_params") = py::none(), py::arg("max_frames") = 0, py::arg("export") = "none",
-      py::arg("io_nice") = pipeline::RunOptions{}.io_nice, py::arg("params") = py::none(),
-      "Runs the pipeline of `objrecon run` over a FrameSource from its first frame and writes the same files into "
-      "`out` (FID.ply, FID-instances.png, FID.json, summary.json). Keywords are ReconstructParams fields.");
+      py::arg("segmenter_params") = py::none(), py::arg("max_frames") = 0,
+      py::arg("export") = "none", py::arg("io_nice") = pipeline::RunOptions{}.io_nice,
+      py::arg("params") = py::none(),
+      "Runs the pipeline of `objrecon run` over a FrameSource from its first frame and writes the "
+      "same files into "
+      "`out` (FID.ply, FID-instances.png, FID.json, summary.json). Keywords are ReconstructParams "
+      "fields.");
 }
 
 void bind_evaluate(py::module_& m) {
   using eval::ObjectRow;
-  py::class_<ObjectRow>(m, "ObjectRow", "One GT object over the evaluated frames (a row of Table 4); NaN = undefined.")
+  py::class_<ObjectRow>(
+      m, "ObjectRow",
+      "One GT object over the evaluated frames (a row of Table 4); NaN = undefined.")
       .def_readonly("class_id", &ObjectRow::class_id)
       .def_readonly("name", &ObjectRow::name)
       .def_readonly("frames", &ObjectRow::frames)
@@ -85,19 +92,28 @@ void bind_evaluate(py::module_& m) {
       .def_readonly("stage_ms", &ObjectRow::stage_ms);
 
   using eval::SegmentationReport;
-  py::class_<SegmentationReport>(m, "SegmentationReport", "Instance-segmentation metrics (eval/segmentation.hpp).")
-      .def_property_readonly("mean_iou_all", [](const SegmentationReport& r) { return r.totals.mean_iou_all(); })
-      .def_property_readonly("mean_iou_matched", [](const SegmentationReport& r) { return r.totals.mean_iou_matched(); })
-      .def_property_readonly("class_accuracy", [](const SegmentationReport& r) { return r.totals.class_accuracy(); })
-      .def_property_readonly("precision", [](const SegmentationReport& r) { return r.totals.precision(); })
-      .def_property_readonly("recall", [](const SegmentationReport& r) { return r.totals.recall(); })
+  py::class_<SegmentationReport>(m, "SegmentationReport",
+                                 "Instance-segmentation metrics (eval/segmentation.hpp).")
+      .def_property_readonly("mean_iou_all",
+                             [](const SegmentationReport& r) { return r.totals.mean_iou_all(); })
+      .def_property_readonly(
+          "mean_iou_matched",
+          [](const SegmentationReport& r) { return r.totals.mean_iou_matched(); })
+      .def_property_readonly("class_accuracy",
+                             [](const SegmentationReport& r) { return r.totals.class_accuracy(); })
+      .def_property_readonly("precision",
+                             [](const SegmentationReport& r) { return r.totals.precision(); })
+      .def_property_readonly("recall",
+                             [](const SegmentationReport& r) { return r.totals.recall(); })
       .def_property_readonly("mask_ap", [](const SegmentationReport& r) { return r.ap.ap; })
-      .def_property_readonly("mask_ap_agnostic", [](const SegmentationReport& r) { return r.ap_agnostic.ap; })
+      .def_property_readonly("mask_ap_agnostic",
+                             [](const SegmentationReport& r) { return r.ap_agnostic.ap; })
       .def_readonly("class_agnostic", &SegmentationReport::class_agnostic)
       .def("to_markdown", &SegmentationReport::to_markdown);
 
   using eval::EvalReport;
-  py::class_<EvalReport>(m, "EvalReport", "The evaluation of a reconstruction folder (as eval.md / eval.json).")
+  py::class_<EvalReport>(m, "EvalReport",
+                         "The evaluation of a reconstruction folder (as eval.md / eval.json).")
       .def_readonly("scene", &EvalReport::scene)
       .def_readonly("recon", &EvalReport::recon)
       .def_readonly("frames_evaluated", &EvalReport::frames_evaluated)
@@ -112,8 +128,8 @@ void bind_evaluate(py::module_& m) {
 
   m.def(
       "evaluate",
-      [](const std::filesystem::path& scene, const std::filesystem::path& recon, const std::string& format,
-         py::handle params, const py::kwargs& kw) {
+      [](const std::filesystem::path& scene, const std::filesystem::path& recon,
+         const std::string& format, py::handle params, const py::kwargs& kw) {
         const eval::EvalParams p = params_arg<eval::EvalParams>(params, kw);
         io::SourceOptions so;
         so.path = scene;
@@ -121,9 +137,12 @@ void bind_evaluate(py::module_& m) {
         py::gil_scoped_release unlocked;
         return eval::evaluate(so, recon, p);
       },
-      py::arg("scene"), py::arg("recon"), py::kw_only(), py::arg("format") = "auto", py::arg("params") = py::none(),
-      "Evaluates the output folder of run() / `objrecon run` against a scene with ground truth (label.png, poses, "
-      "meshes): Eq. (15)-(16) segment-length error, point-to-surface distance, coverage, mask IoU and the "
+      py::arg("scene"), py::arg("recon"), py::kw_only(), py::arg("format") = "auto",
+      py::arg("params") = py::none(),
+      "Evaluates the output folder of run() / `objrecon run` against a scene with ground truth "
+      "(label.png, poses, "
+      "meshes): Eq. (15)-(16) segment-length error, point-to-surface distance, coverage, mask IoU "
+      "and the "
       "segmentation metrics, as `objrecon eval`. Keywords are EvalParams fields.");
 
   m.def(
@@ -142,13 +161,16 @@ void bind_evaluate(py::module_& m) {
         }
         const eval::Matching r = eval::match_instances(pred, gt, classes, min_iou);
         py::list objects;
-        for (const auto& o : r.objects) objects.append(py::make_tuple(o.class_id, o.pred_id, o.iou));
+        for (const auto& o : r.objects)
+          objects.append(py::make_tuple(o.class_id, o.pred_id, o.iou));
         return py::make_tuple(objects, r.unmatched_predictions);
       },
       py::arg("predicted"), py::arg("gt_label"), py::arg("gt_classes") = py::none(),
       py::arg("min_iou") = eval::EvalParams{}.match_iou,
-      "Greedy one-to-one matching by mask IoU of an instance image (e.g. Reconstruction.instances) with the GT "
-      "objects of a label image (default: every non-zero label). Returns ([(class_id, pred_id, iou)], "
+      "Greedy one-to-one matching by mask IoU of an instance image (e.g. Reconstruction.instances) "
+      "with the GT "
+      "objects of a label image (default: every non-zero label). Returns ([(class_id, pred_id, "
+      "iou)], "
       "unmatched_predictions); pred_id 0 = missed.");
 }
 

@@ -20,8 +20,8 @@ void bind_eval(py::module_& m);    ///< run, evaluate, match_instances.
 
 /// The frame a stage function was given: a Frame (used in place, no copy), or color, depth and K
 /// arrays (made into `storage`). Throws py::type_error for a mix of both.
-[[nodiscard]] const Frame& frame_arg(py::handle color_or_frame, py::handle depth, py::handle K, double depth_scale,
-                                     std::optional<Frame>& storage);
+[[nodiscard]] const Frame& frame_arg(py::handle color_or_frame, py::handle depth, py::handle K,
+                                     double depth_scale, std::optional<Frame>& storage);
 
 using SegmenterPtr = std::shared_ptr<const segment::InstanceSegmenter>;
 

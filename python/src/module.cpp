@@ -9,7 +9,8 @@
 PYBIND11_MODULE(_objrecon, m) {
   namespace py = pybind11;
   using namespace objrecon::python;
-  m.doc() = "objrecon: labelled, metric 3D object points from RGB-D frames (C++ core, NumPy in and out)";
+  m.doc() =
+      "objrecon: labelled, metric 3D object points from RGB-D frames (C++ core, NumPy in and out)";
   py::register_exception<objrecon::io::IoError>(m, "IoError", PyExc_OSError);
   bind_params(m);
   bind_frame(m);

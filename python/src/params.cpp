@@ -19,10 +19,13 @@ template <typename T>
 class ParamsClass {
  public:
   ParamsClass(py::module_& m, const char* name, const std::string& header) : c_(m, name) {
-    c_.doc() = std::string(name) + "(**fields): the C++ struct of the same name with its defaults; fields, units and "
-                                   "defaults are documented in " + header + ". Bad values raise ValueError.";
+    c_.doc() = std::string(name) +
+               "(**fields): the C++ struct of the same name with its defaults; fields, units and "
+               "defaults are documented in " +
+               header + ". Bad values raise ValueError.";
     c_.def(py::init([](const py::kwargs& kw) { return params_arg<T>(py::none(), kw); }));
-    c_.def("validate", [](const T& t) { t.validate(); }, "Raises ValueError naming a bad field.");
+    c_.def(
+        "validate", [](const T& t) { t.validate(); }, "Raises ValueError naming a bad field.");
     c_.def("to_dict", [](py::object self) {
       py::dict d;
       for (auto f : self.attr("_fields")) {
@@ -35,7 +38,8 @@ class ParamsClass {
       std::string s = name + "(";
       bool first = true;
       for (auto f : self.attr("_fields")) {
-        s += (first ? "" : ", ") + py::str(f).cast<std::string>() + "=" + py::repr(self.attr(f)).cast<std::string>();
+        s += (first ? "" : ", ") + py::str(f).cast<std::string>() + "=" +
+             py::repr(self.attr(f)).cast<std::string>();
         first = false;
       }
       return s + ")";
@@ -70,7 +74,8 @@ class ParamsClass {
 
 py::dict kwargs_arg(py::handle obj, const char* what) {
   if (obj.is_none()) return py::dict();
-  if (!py::isinstance<py::dict>(obj)) throw py::type_error(std::string(what) + ": expected a dict or None");
+  if (!py::isinstance<py::dict>(obj))
+    throw py::type_error(std::string(what) + ": expected a dict or None");
   return py::reinterpret_borrow<py::dict>(obj).attr("copy")();
 }
 
@@ -83,8 +88,8 @@ void apply_kwargs(py::object& target, const py::dict& kwargs) {
     if (!known) {
       std::string list;
       for (auto f : fields) list += (list.empty() ? "" : ", ") + py::str(f).cast<std::string>();
-      throw py::type_error(py::str(target.get_type().attr("__name__")).cast<std::string>() + ": unknown parameter '" +
-                           key + "' (parameters: " + list + ")");
+      throw py::type_error(py::str(target.get_type().attr("__name__")).cast<std::string>() +
+                           ": unknown parameter '" + key + "' (parameters: " + list + ")");
     }
     py::object value = py::reinterpret_borrow<py::object>(item.second);
     py::object current = target.attr(key.c_str());
@@ -134,16 +139,19 @@ void bind_params(py::module_& m) {
         .field("min_points", &BccDropParams::min_points);
   }
   {
-    ParamsClass<ReconstructParams> c(m, "ReconstructParams", "src/core/include/objrecon/core/reconstruct.hpp");
+    ParamsClass<ReconstructParams> c(m, "ReconstructParams",
+                                     "src/core/include/objrecon/core/reconstruct.hpp");
     c.field("vjtr", &ReconstructParams::vjtr)
         .field("bcc", &ReconstructParams::bcc)
         .field("normalize", &ReconstructParams::normalize)
         .field("min_mask_pixels", &ReconstructParams::min_mask_pixels)
         .field("threads", &ReconstructParams::threads);
   }
-  using segment::CloudParams, segment::PlaneParams, segment::GeometricParams, segment::GroundTruthParams;
+  using segment::CloudParams, segment::PlaneParams, segment::GeometricParams,
+      segment::GroundTruthParams;
   {
-    ParamsClass<CloudParams> c(m, "CloudParams", "src/segment/include/objrecon/segment/organized_cloud.hpp");
+    ParamsClass<CloudParams> c(m, "CloudParams",
+                               "src/segment/include/objrecon/segment/organized_cloud.hpp");
     c.field("step", &CloudParams::step)
         .field("depth_jump_at_1m", &CloudParams::depth_jump_at_1m)
         .field("normal_radius", &CloudParams::normal_radius);
@@ -161,7 +169,8 @@ void bind_params(py::module_& m) {
         .field("seed", &PlaneParams::seed);
   }
   {
-    ParamsClass<GeometricParams> c(m, "GeometricParams", "src/segment/include/objrecon/segment/geometric.hpp");
+    ParamsClass<GeometricParams> c(m, "GeometricParams",
+                                   "src/segment/include/objrecon/segment/geometric.hpp");
     c.field("cloud", &GeometricParams::cloud)
         .field("plane", &GeometricParams::plane)
         .field("table_tol_abs", &GeometricParams::table_tol_abs)
@@ -188,12 +197,15 @@ void bind_params(py::module_& m) {
         .field("threads", &GeometricParams::threads);
   }
   {
-    ParamsClass<GroundTruthParams> c(m, "GroundTruthParams", "src/segment/include/objrecon/segment/ground_truth.hpp");
-    c.field("class_names", &GroundTruthParams::class_names).field("min_pixels", &GroundTruthParams::min_pixels);
+    ParamsClass<GroundTruthParams> c(m, "GroundTruthParams",
+                                     "src/segment/include/objrecon/segment/ground_truth.hpp");
+    c.field("class_names", &GroundTruthParams::class_names)
+        .field("min_pixels", &GroundTruthParams::min_pixels);
   }
   {
     using segment_dnn::YolactParams;
-    ParamsClass<YolactParams> c(m, "YolactParams", "src/segment_dnn/include/objrecon/segment_dnn/yolact.hpp");
+    ParamsClass<YolactParams> c(m, "YolactParams",
+                                "src/segment_dnn/include/objrecon/segment_dnn/yolact.hpp");
     c.field("model", &YolactParams::model)
         .field("score_threshold", &YolactParams::score_threshold)
         .field("threads", &YolactParams::threads)

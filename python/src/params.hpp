@@ -17,7 +17,8 @@ void bind_params(py::module_& m);
 /// field also takes a dict. Throws py::type_error naming an unknown parameter.
 void apply_kwargs(py::object& target, const py::dict& kwargs);
 
-/// A dict of keyword arguments: None = empty; anything but a dict throws py::type_error naming `what`.
+/// A dict of keyword arguments: None = empty; anything but a dict throws py::type_error naming
+/// `what`.
 [[nodiscard]] py::dict kwargs_arg(py::handle obj, const char* what);
 
 /// Parameters of type T from `obj` (None = the defaults, a T, or a dict of fields) updated by
@@ -33,7 +34,8 @@ template <typename T>
     o = py::cast(T{});
     apply_kwargs(o, py::reinterpret_borrow<py::dict>(obj));
   } else {
-    throw py::type_error("expected " + py::str(py::type::of<T>().attr("__name__")).cast<std::string>() +
+    throw py::type_error("expected " +
+                         py::str(py::type::of<T>().attr("__name__")).cast<std::string>() +
                          ", a dict of its fields or None, got " +
                          py::str(obj.get_type().attr("__name__")).cast<std::string>());
   }
