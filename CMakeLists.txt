@@ -35,6 +35,24 @@ include(cmake/ObjreconInstall.cmake)
 # benchmarks are not installed); scripts/package builds the installed targets.
 set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
+# Python bindings (python/): built for OBJRECON_PYTHON (Debian's python3, which has numpy), on by
+# default when pybind11 (pybind11-dev) is found. The static libraries are then position
+# independent, since the module links them into a shared object.
+set(OBJRECON_PYTHON /usr/bin/python3 CACHE FILEPATH "Python that the tests run and the bindings are built for")
+set(PYBIND11_FINDPYTHON ON)
+set(Python_EXECUTABLE ${OBJRECON_PYTHON})
+find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+option(OBJRECON_BUILD_PYTHON "Build the Python module objrecon (needs pybind11)" ${pybind11_FOUND})
+if(OBJRECON_BUILD_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "OBJRECON_BUILD_PYTHON needs pybind11 for ${OBJRECON_PYTHON} (apt-get install pybind11-dev python3-dev)")
+  endif()
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
@@ -53,6 +71,9 @@ add_subdirectory(src/viz)
 add_subdirectory(src/eval)
 add_subdirectory(src/ros)
 add_subdirectory(apps)
+if(OBJRECON_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 objrecon_install_package()
 include(cmake/ObjreconCPack.cmake)
 
