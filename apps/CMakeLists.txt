@@ -5,6 +5,7 @@ add_executable(objrecon
   segmenters.cpp
   cmd_run.cpp
   cmd_eval.cpp
+  cmd_gt_depth.cpp
   cmd_synth.cpp
   cmd_render.cpp
   cmd_view.cpp
@@ -15,4 +16,6 @@ target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objreco
 target_link_libraries(objrecon PRIVATE objrecon::viz objrecon::io_live)
 # --segmenter yolact: the DNN segmenter; the shipped model is looked up in the source tree too.
 target_link_libraries(objrecon PRIVATE objrecon::segment_dnn objrecon_opencv_dnn)
+# --depth learned: learned VJTR (objrecon::vjtr_dnn).
+target_link_libraries(objrecon PRIVATE objrecon::vjtr_dnn)
 target_compile_definitions(objrecon PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -45,6 +45,8 @@ std::string reconstruct_first(const EvalCliOptions& options, const io::SourceOpt
   pipeline::RunOptions ro;
   ro.out_dir = options.out;
   ro.segmenter_name = seg->name();
+  ro.recon.vjtr.depth = parse_depth_mode(options.depth);
+  attach_learned_vjtr(ro.recon, options.vjtr_model, options.threads);
   ProgressBar bar("frames reconstructed (" + seg->name() + ")");
   (void)pipeline::run(*source, *seg, ro, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
   bar.finish();

@@ -15,6 +15,8 @@ struct EvalCliOptions {
   /// Without `recon`: the default pipeline with this segmenter runs on `input` first and writes its
   /// reconstruction to `out` (required then), which is then evaluated.
   SegmenterOptions segmenter;
+  std::string depth = "surface";  ///< Without --recon: VJTR depth mode of the reconstruction.
+  std::string vjtr_model;         ///< Without --recon and --depth learned: the .vjtr file (empty = shipped).
   std::string out;            ///< Folder for eval.md / eval.json; empty = the recon folder.
   std::string format = "auto";  ///< Source format of `input` (auto|ycbv|tum|folder).
   int pairs = 24;             ///< J of Eq. (15), >= 12.

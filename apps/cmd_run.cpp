@@ -44,6 +44,7 @@ int run_command(const RunCliOptions& o) {
     pipeline::RunOptions ro;
     ro.out_dir = o.out;
     ro.recon = o.recon;
+    attach_learned_vjtr(ro.recon, o.vjtr_model, o.recon.threads);
     ro.segmenter_name = seg->name();
     ro.max_frames = o.max_frames;
     ro.export_format = pipeline::parse_export_format(o.export_format);

@@ -19,6 +19,7 @@ struct RunCliOptions {
   std::size_t max_frames = 0;
   std::string export_format = "none";
   ReconstructParams recon;
+  std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
 };
 
 /// Runs the pipeline; returns the process exit code. Errors print one line and return 1.

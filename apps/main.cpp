@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "cmd_eval.hpp"
+#include "cmd_gt_depth.hpp"
 #include "cmd_record.hpp"
 #include "cmd_render.hpp"
 #include "cmd_run.hpp"
@@ -31,7 +32,12 @@ int main(int argc, char** argv) {
   app::add_segmenter_options(*r, run.segmenter);
   r->add_option("--points", points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
   r->add_option("--stride", run.recon.vjtr.stride, "Stride selection: k = w / stride")->capture_default_str();
-  r->add_option("--depth", depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface")->capture_default_str();
+  r->add_option("--depth", depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface|learned (network)")->capture_default_str();
+  r->add_option("--vjtr-model", run.vjtr_model,
+                std::string("--depth learned: model file (default: the shipped models/") + app::kShippedVjtrModel + ")");
+  r->add_option("--min-confidence", run.recon.vjtr.min_confidence, "--depth learned: drop points of lower confidence")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   r->add_option("--bcc", bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();
   r->add_option("--lambda", run.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
   r->add_option("--neighbor-fraction", run.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
@@ -66,6 +72,11 @@ int main(int argc, char** argv) {
   e->add_option("--input", ev.input, "YCB-Video-layout scene with poses and models")->required();
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
   app::add_segmenter_options(*e, ev.segmenter, e_recon);
+  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned")
+      ->capture_default_str()
+      ->excludes(e_recon);
+  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned: model file (default: shipped)")
+      ->excludes(e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
@@ -133,6 +144,13 @@ int main(int argc, char** argv) {
   sy->add_option("--distractors-max", syn.distractors_max, "ycb-train: most distractor shapes")->capture_default_str();
   sy->add_option("--frames-per-layout", syn.frames_per_layout, "ycb-train: camera poses per scene")->capture_default_str();
 
+  app::GtDepthCliOptions gd;
+  auto* g = app.add_subcommand("gt-depth", "Ground-truth depth and owner per frame from the posed meshes (eval rasteriser)");
+  g->add_option("--input", gd.input, "YCB-Video-layout scene with poses and models")->required();
+  g->add_option("--out", gd.out, "Folder for NNNNNN-depth-gt.png and NNNNNN-owner-gt.png")->required();
+  g->add_option("--format", gd.format, "auto|ycbv|tum|folder")->capture_default_str();
+  g->add_option("--factor-depth", gd.factor_depth, "depth-gt.png value / factor = metres")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -151,6 +169,7 @@ int main(int argc, char** argv) {
   }
   if (e->parsed()) return app::run_eval_command(ev);
   if (sy->parsed()) return app::run_synth_command(syn);
+  if (g->parsed()) return app::run_gt_depth_command(gd);
   if (rn->parsed()) return app::run_render_command(rd);
   if (vi->parsed()) return app::run_view_command(vw);
   if (re->parsed()) return app::run_record_command(rc);

@@ -8,6 +8,7 @@
 #include "objrecon/segment/geometric.hpp"
 #include "objrecon/segment/ground_truth.hpp"
 #include "objrecon/segment_dnn/yolact.hpp"
+#include "objrecon/vjtr_dnn/learned_depth.hpp"
 
 namespace objrecon::app {
 
@@ -24,31 +25,34 @@ void add_segmenter_options(CLI::App& cmd, SegmenterOptions& o, CLI::Option* excl
   }
 }
 
-std::vector<std::filesystem::path> shipped_model_candidates() {
+std::vector<std::filesystem::path> shipped_model_candidates(const std::string& file) {
   std::vector<std::filesystem::path> out;
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     const auto bin = exe.parent_path();
-    out.push_back(bin.parent_path() / "share" / "objrecon" / "models" / kShippedYolactModel);
-    out.push_back(bin / "models" / kShippedYolactModel);
+    out.push_back(bin.parent_path() / "share" / "objrecon" / "models" / file);
+    out.push_back(bin / "models" / file);
   }
-  out.push_back(std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / kShippedYolactModel);
+  out.push_back(std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / file);
   return out;
 }
 
 std::filesystem::path resolve_yolact_model(const SegmenterOptions& o) {
   if (!o.model.empty()) return o.model;
-  const auto candidates = shipped_model_candidates();
+  return resolve_shipped_model(kShippedYolactModel, "YOLACT model");
+}
+
+std::filesystem::path resolve_shipped_model(const std::string& file, const std::string& what) {
+  const auto candidates = shipped_model_candidates(file);
   for (const auto& c : candidates) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(c, ec)) return c;
   }
   std::string tried;
   for (const auto& c : candidates) tried += (tried.empty() ? "" : ", ") + c.string();
-  throw std::runtime_error(candidates.back().string() +
-                           ": the shipped YOLACT model does not exist (yet): train and export it (training/) or pass "
-                           "--model PATH; looked in " + tried);
+  throw std::runtime_error(candidates.back().string() + ": the shipped " + what +
+                           " does not exist (yet): train and export it (training/) or pass its path; looked in " + tried);
 }
 
 std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const SegmenterOptions& o, const io::FrameSource& source,
@@ -74,6 +78,15 @@ std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const SegmenterOption
     return std::make_unique<segment_dnn::YolactSegmenter>(p);
   }
   throw std::invalid_argument("unknown segmenter '" + o.name + "' (expected geometric, ground-truth or yolact)");
+}
+
+void attach_learned_vjtr(ReconstructParams& params, const std::string& model, int threads) {
+  if (params.vjtr.depth != DepthMode::Learned) return;
+  vjtr_dnn::LearnedDepthParams p;
+  p.model = model.empty() ? resolve_shipped_model(kShippedVjtrModel, "learned VJTR model (--vjtr-model)")
+                          : std::filesystem::path(model);
+  p.threads = threads;
+  params.estimator = std::make_shared<vjtr_dnn::LearnedDepth>(p);
 }
 
 }  // namespace objrecon::app

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "objrecon/core/reconstruct.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/segment/segmenter.hpp"
 
@@ -30,9 +31,16 @@ void add_segmenter_options(CLI::App& cmd, SegmenterOptions& options, CLI::Option
 /// The shipped model file name (models/ of the repository).
 inline constexpr const char* kShippedYolactModel = "yolact-ycbv-r18l.yolact";
 
-/// Where the shipped model may be, in the order tried: <prefix>/share/objrecon/models (next to an
-/// installed bin/), models/ beside the executable, the source tree's models/.
-[[nodiscard]] std::vector<std::filesystem::path> shipped_model_candidates();
+/// The shipped learned-VJTR model (models/ of the repository), `--depth learned`.
+inline constexpr const char* kShippedVjtrModel = "vjtr-ycbv-r18.vjtr";
+
+/// Where a shipped model file may be, in the order tried: <prefix>/share/objrecon/models (next
+/// to an installed bin/), models/ beside the executable, the source tree's models/.
+[[nodiscard]] std::vector<std::filesystem::path> shipped_model_candidates(const std::string& file = kShippedYolactModel);
+
+/// The first existing shipped candidate of `file`; throws std::runtime_error "<path>: ..." naming
+/// `what` and the places looked in when there is none.
+[[nodiscard]] std::filesystem::path resolve_shipped_model(const std::string& file, const std::string& what);
 
 /// The model --segmenter yolact uses: `options.model` when given, else the first existing shipped
 /// candidate; throws std::runtime_error "<path>: ..." when there is none.
@@ -43,5 +51,10 @@ inline constexpr const char* kShippedYolactModel = "yolact-ycbv-r18l.yolact";
 /// unknown name and std::runtime_error "<model>: <problem>" for a missing, corrupt or mismatched model.
 [[nodiscard]] std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const SegmenterOptions& options,
                                                                          const io::FrameSource& source, int threads);
+
+/// For `--depth learned`: sets params.estimator to the learned-VJTR model `model` (empty = the
+/// shipped one) running on `threads` threads; other depth modes are left alone. Throws
+/// std::runtime_error "<model>: <problem>" for a missing or corrupt model.
+void attach_learned_vjtr(ReconstructParams& params, const std::string& model, int threads);
 
 }  // namespace objrecon::app

@@ -15,3 +15,5 @@ objrecon_add_bench(bench_segment SOURCES bench_segment.cpp LIBS objrecon::segmen
 objrecon_add_bench(bench_yolact SOURCES bench_yolact.cpp LIBS objrecon::segment_dnn objrecon::io)
 target_compile_definitions(bench_yolact PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            OBJRECON_PARITY_DIR="${PROJECT_BINARY_DIR}/tests/segment_dnn/parity")
+objrecon_add_bench(bench_vjtr_learned SOURCES bench_vjtr_learned.cpp LIBS objrecon::vjtr_dnn objrecon::io objrecon::segment)
+target_compile_definitions(bench_vjtr_learned PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -4,6 +4,7 @@ add_library(objrecon_core
   mesh.cpp
   bcc_drop.cpp
   sorted_distances.cpp
+  depth_estimate.cpp
   vjtr.cpp
   vjtr_crop.cpp
   reconstruct.cpp

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 namespace objrecon {
@@ -47,6 +48,8 @@ void ReconstructParams::validate() const {
   vjtr.validate();
   bcc.validate();
   if (threads < 1) throw std::invalid_argument("reconstruct: threads must be >= 1");
+  if (vjtr.depth == DepthMode::Learned && !estimator)
+    throw std::invalid_argument("reconstruct: depth mode 'learned' needs a learned VJTR model (estimator)");
 }
 
 FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
@@ -86,8 +89,16 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   std::vector<VjtrResult> vj(owned.size());
 
   auto t0 = Clock::now();
+  std::vector<DepthEstimate> est;
+  if (params.vjtr.depth == DepthMode::Learned) {
+    if (!params.estimator) throw std::invalid_argument("reconstruct: depth mode 'learned' needs an estimator");
+    if (!owned.empty()) est = params.estimator->estimate(frame, owned);
+    if (est.size() != owned.size())
+      throw std::runtime_error("reconstruct: the depth estimator returned " + std::to_string(est.size()) +
+                               " estimates for " + std::to_string(owned.size()) + " instances");
+  }
   parallel_for(owned.size(), params.threads, [&](std::size_t i) {
-    vj[i] = vjtr(frame, owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr);
+    vj[i] = vjtr(frame, owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
   });
   out.vjtr_ms = ms_since(t0);
 
@@ -106,6 +117,7 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     o.repaired = vj[i].repaired;
     o.unresolved = vj[i].unresolved;
     o.edge_dropped = vj[i].edge_dropped;
+    o.low_confidence = vj[i].low_confidence;
     std::vector<Eigen::Vector3f> pts(vj[i].points.size());
     for (std::size_t j = 0; j < pts.size(); ++j) pts[j] = vj[i].points[j].p;
     const BccDropResult b = bcc_drop(pts, params.bcc);

@@ -144,6 +144,36 @@ void recover_mean(Crop& c, const std::vector<std::uint32_t>& selected, int r) {
   }
 }
 
+/// Learned mode: depth fusion of raw depth and the estimate (Eq. (8)-(9) with K learned).
+/// Raw depth that agrees with the estimate is kept; otherwise the estimate replaces it.
+/// Returns the number of points dropped for low confidence (state kBad, `low` set).
+std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, const DepthEstimate& e,
+                         const VjtrParams& p, std::vector<std::uint8_t>& low) {
+  std::size_t dropped = 0;
+  for (auto s : selected) {
+    const int u = c.u0 + static_cast<int>(s % static_cast<std::uint32_t>(c.w));
+    const int v = c.v0 + static_cast<int>(s / static_cast<std::uint32_t>(c.w));
+    if (e.empty()) {
+      c.state[s] = kBad;
+      continue;
+    }
+    const auto [z, conf] = e.sample(u, v);
+    if (!(conf >= p.min_confidence) || !(z > 0) || !std::isfinite(z)) {
+      c.state[s] = kBad;
+      low[s] = 1;
+      ++dropped;
+      continue;
+    }
+    if (c.raw[s] > 0 && std::fabs(c.raw[s] - z) <= tolerance(p, z, 0.0)) {
+      c.state[s] = kGood;
+    } else {
+      c.z[s] = z;
+      c.state[s] = kFixed;
+    }
+  }
+  return dropped;
+}
+
 }  // namespace
 
 PointSelection parse_point_selection(const std::string& s) {
@@ -166,7 +196,8 @@ DepthMode parse_depth_mode(const std::string& s) {
   if (s == "raw") return DepthMode::Raw;
   if (s == "recover") return DepthMode::Recover;
   if (s == "surface") return DepthMode::Surface;
-  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover or surface)");
+  if (s == "learned") return DepthMode::Learned;
+  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover, surface or learned)");
 }
 
 std::string to_string(DepthMode m) {
@@ -174,6 +205,7 @@ std::string to_string(DepthMode m) {
     case DepthMode::Raw: return "raw";
     case DepthMode::Recover: return "recover";
     case DepthMode::Surface: return "surface";
+    case DepthMode::Learned: return "learned";
   }
   return "?";
 }
@@ -190,6 +222,7 @@ void VjtrParams::validate() const {
   const double vals[] = {tol_abs_m, tol_sigma, noise_coeff, min_depth_m, max_depth_m};
   for (double v : vals)
     if (!std::isfinite(v) || v < 0) throw std::invalid_argument("vjtr: tolerances and depth range must be finite and >= 0");
+  if (!(min_confidence >= 0 && min_confidence <= 1)) throw std::invalid_argument("vjtr: min_confidence must be in [0, 1]");
   if (!(max_depth_m > min_depth_m)) throw std::invalid_argument("vjtr: max_depth_m must exceed min_depth_m");
 }
 
@@ -240,9 +273,11 @@ std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
 }
 
 VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t instance_id,
-                const VjtrParams& p) {
+                const VjtrParams& p, const DepthEstimate* estimate) {
   if (!frame.depth.same_size(frame.color) || !instance.mask.same_size(frame.depth))
     throw std::invalid_argument("vjtr: colour, depth and mask must have the same size");
+  if (p.depth == DepthMode::Learned && estimate == nullptr)
+    throw std::invalid_argument("vjtr: depth mode 'learned' needs a depth estimate (a learned VJTR model)");
   VjtrResult res;
   const BBox box = instance.box.empty() ? mask_bbox(instance.mask) : instance.box;  // tight box
   if (box.empty()) return res;
@@ -264,6 +299,12 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       break;
     case DepthMode::Recover: recover_mean(c, selected, p.recovery_radius); break;
     case DepthMode::Surface: optimise_surface(c, selected, p); break;
+    case DepthMode::Learned: break;
+  }
+  std::vector<std::uint8_t> low;
+  if (p.depth == DepthMode::Learned) {
+    low.assign(c.state.size(), 0);
+    res.low_confidence = fuse_learned(c, selected, *estimate, p, low);
   }
 
   // Depth fusion: W = M^{-1} I (Eq. 5-6) with the optimised depth, colour from RGB'.
@@ -290,7 +331,7 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
     const bool edge_drop = c.dist[i] <= p.drop_within_px * kChamferUnit ||
                            (filled && c.dist[i] <= p.drop_filled_within_px * kChamferUnit);
     if (c.state[i] != kGood && c.state[i] != kFixed) {
-      ++res.unresolved;
+      if (low.empty() || !low[i]) ++res.unresolved;
       continue;
     }
     if (edge_drop || grazing) {

@@ -98,6 +98,7 @@ ObjectRow finish(std::uint16_t class_id, const std::string& name, const ObjectAc
   r.p2s_median_mm = 1000 * s.median;
   r.p2s_p95_mm = 1000 * s.p95;
   if (!a.p2s.empty()) {
+    r.p2s_max_mm = 1000 * *std::max_element(a.p2s.begin(), a.p2s.end());
     const auto far = std::count_if(a.p2s.begin(), a.p2s.end(), [&](double d) { return d > p.far_threshold_m; });
     r.far_pct = 100.0 * static_cast<double>(far) / static_cast<double>(a.p2s.size());
   }
@@ -121,6 +122,7 @@ ObjectRow mean_row(const std::vector<ObjectRow>& rows) {
     w.add(r.w), k.add(r.k), sa.add(r.seg_abs_mm), sr.add(r.seg_rel_pct), pm.add(r.p2s_mean_mm);
     pmed.add(r.p2s_median_mm), p95.add(r.p2s_p95_mm), far.add(r.far_pct), cov.add(r.coverage_pct), iou.add(r.iou);
     for (const auto& [key, v] : r.stage_ms) st[key].add(v);
+    if (std::isfinite(r.p2s_max_mm) && !(r.p2s_max_mm <= m.p2s_max_mm)) m.p2s_max_mm = r.p2s_max_mm;
   }
   m.w = w.mean(), m.k = k.mean(), m.seg_abs_mm = sa.mean(), m.seg_rel_pct = sr.mean(), m.p2s_mean_mm = pm.mean();
   m.p2s_median_mm = pmed.mean(), m.p2s_p95_mm = p95.mean(), m.far_pct = far.mean(), m.coverage_pct = cov.mean();

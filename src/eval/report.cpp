@@ -60,6 +60,7 @@ json row_json(const ObjectRow& o) {
             {"p2s_mean_mm", num(o.p2s_mean_mm)},
             {"p2s_median_mm", num(o.p2s_median_mm)},
             {"p2s_p95_mm", num(o.p2s_p95_mm)},
+            {"p2s_max_mm", num(o.p2s_max_mm)},
             {"far_pct", num(o.far_pct)},
             {"coverage_pct", num(o.coverage_pct)},
             {"iou", num(o.iou)}};

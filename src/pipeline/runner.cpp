@@ -118,6 +118,7 @@ json params_json(const RunOptions& o) {
       {"tol_abs_m", v.tol_abs_m},
       {"tol_sigma", v.tol_sigma},
       {"noise_coeff_per_m", v.noise_coeff},
+      {"min_confidence", v.min_confidence},
       {"bcc", to_string(b.mode)},
       {"bcc_neighbor_fraction", b.neighbor_fraction},
       {"bcc_lambda", b.lambda},
@@ -181,6 +182,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"repaired", o.repaired},
                     {"unresolved", o.unresolved},
                     {"edge_dropped", o.edge_dropped},
+                    {"low_confidence", o.low_confidence},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
   }

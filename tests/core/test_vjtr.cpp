@@ -271,3 +271,94 @@ TEST(Reconstruct, OverlapGoesToTheEarlierInstanceAndNormalizeIsOptional) {
 
 }  // namespace
 }  // namespace objrecon
+
+// ---- learned mode (Eq. (8)-(9) with K learned): fusion of a DepthEstimate with raw depth ----
+namespace objrecon {
+namespace {
+
+/// An estimate that holds `fn(u, v)` at each cell centre of the square over the instance.
+template <typename Fn>
+DepthEstimate grid_estimate(int u0, int v0, int side, int n, Fn fn, float conf = 0.9f) {
+  DepthEstimate e;
+  e.u0 = u0, e.v0 = v0, e.side = side, e.n = n;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double u = u0 + (j + 0.5) * side / n - 0.5, v = v0 + (i + 0.5) * side / n - 0.5;
+      e.depth.push_back(static_cast<float>(fn(u, v)));
+      e.confidence.push_back(conf);
+    }
+  return e;
+}
+
+TEST(DepthEstimate, BilinearSampleIsExactForAffineGridsAndClamps) {
+  // depth = 2 + 0.01 u + 0.02 v at the cell centres; bilinear interpolation reproduces it inside.
+  const DepthEstimate e = grid_estimate(10, 20, 40, 8, [](double u, double v) { return 2 + 0.01 * u + 0.02 * v; });
+  for (int v = 23; v <= 56; v += 3)
+    for (int u = 13; u <= 46; u += 3) EXPECT_NEAR(e.sample(u, v).first, 2 + 0.01 * u + 0.02 * v, 1e-5) << u << "," << v;
+  // Outside the centres of the border cells: the border value (clamped).
+  EXPECT_FLOAT_EQ(e.sample(-100, -100).first, e.depth.front());
+  EXPECT_FLOAT_EQ(e.sample(1000, 1000).first, e.depth.back());
+  EXPECT_FLOAT_EQ(e.sample(30, 40).second, 0.9f);
+}
+
+TEST(VjtrLearned, RepairsBledDepthWithTheEstimateAndKeepsAgreeingRawDepth) {
+  Scene s = plane_scene();
+  const Intrinsics K = s.frame.intrinsics;
+  // Background bled into a 3 px strip along the left edge; holes in the middle.
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 33; ++u) s.frame.depth.at(u, v) = 2.5f;
+  for (int v = 50; v < 60; ++v)
+    for (int u = 70; u < 80; ++u) s.frame.depth.at(u, v) = 0.0f;
+  const DepthEstimate e = grid_estimate(20, 5, 120, 64, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
+  VjtrParams p;
+  p.depth = DepthMode::Learned;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
+  EXPECT_EQ(r.k, 100u * 80u);
+  EXPECT_EQ(r.points.size(), r.k);
+  EXPECT_EQ(r.low_confidence, 0u);
+  EXPECT_EQ(r.recovered, 100u);      // the holes
+  EXPECT_EQ(r.repaired, 3u * 80u);   // the bled strip
+  for (std::size_t i = 0; i < r.points.size(); ++i) {
+    const auto& q = r.points[i];
+    EXPECT_NEAR(q.p.z(), plane_depth(K, q.u, q.v, s.n, s.d), 2e-4) << q.u << "," << q.v;
+    if (r.source[i] == DepthSource::Raw) EXPECT_EQ(q.p.z(), s.frame.depth.at(q.u, q.v));  // raw kept as measured
+  }
+}
+
+TEST(VjtrLearned, DropsAndCountsLowConfidenceAndNeedsAnEstimate) {
+  Scene s = plane_scene();
+  const Intrinsics K = s.frame.intrinsics;
+  DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;  // left half unsure
+  VjtrParams p;
+  p.depth = DepthMode::Learned;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
+  // Cell j < 30 covers u < 20 + 30 * 2 = 80; bilinear blending at u in [79, 81) mixes both sides.
+  std::size_t expect_low = 0;
+  for (int u = 30; u < 130; ++u)
+    if (e.sample(u, 50).second < 0.5f) expect_low += 80;
+  EXPECT_EQ(r.low_confidence, expect_low);
+  EXPECT_EQ(r.points.size() + r.low_confidence, r.k);
+  EXPECT_EQ(r.unresolved, 0u);
+  for (const auto& q : r.points) EXPECT_GE(q.u, 79);
+  EXPECT_THROW((void)vjtr(s.frame, s.inst, 1, p, nullptr), std::invalid_argument);
+  const DepthEstimate none;
+  const VjtrResult r0 = vjtr(s.frame, s.inst, 1, p, &none);
+  EXPECT_TRUE(r0.points.empty());
+  EXPECT_EQ(r0.unresolved, r0.k);
+  ReconstructParams rp;
+  rp.vjtr = p;
+  EXPECT_THROW(rp.validate(), std::invalid_argument);  // learned without an estimator
+  EXPECT_EQ(parse_depth_mode("learned"), DepthMode::Learned);
+  EXPECT_EQ(to_string(DepthMode::Learned), "learned");
+}
+
+}  // namespace
+}  // namespace objrecon

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct ReconstructParams {
   std::size_t min_mask_pixels = 50;
   /// Worker threads over instances; 1 = run on the caller's thread.
   int threads = 1;
+  /// Learned VJTR (vjtr.depth == DepthMode::Learned): the estimator run once per frame over all
+  /// instances (batched) before VJTR. Required in that mode, unused otherwise.
+  std::shared_ptr<const DepthEstimator> estimator;
   void validate() const;  ///< Validates the nested stage parameters too.
 };
 
@@ -33,6 +37,7 @@ struct ObjectReconstruction {
   BBox box;
   std::size_t w = 0, k = 0;                 ///< Mask pixels; selected pixels.
   std::size_t recovered = 0, repaired = 0, unresolved = 0, edge_dropped = 0;  ///< VJTR counts
+  std::size_t low_confidence = 0;           ///< Learned VJTR: dropped for low confidence.
   std::vector<ObjectPoint> points;          ///< Final points (P_in, or P-bar if normalised).
   std::vector<ObjectPoint> dropped;         ///< BCC-Drop's P_out, metric.
   double dc = 0, radius = 0;                ///< BCC-Drop's d_c and kept radius, metres.
@@ -41,7 +46,7 @@ struct ObjectReconstruction {
 struct FrameReconstruction {
   std::vector<ObjectReconstruction> objects;
   LabelImage instances;  ///< Final masks: instance id per pixel, 0 = none.
-  double vjtr_ms = 0;    ///< Wall time of VJTR over all instances.
+  double vjtr_ms = 0;    ///< Wall time of VJTR over all instances (learned: estimator included).
   double bcc_ms = 0;     ///< Wall time of BCC-Drop over all instances.
 };
 

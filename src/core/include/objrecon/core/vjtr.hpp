@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "objrecon/core/depth_estimate.hpp"
 #include "objrecon/core/types.hpp"
 
 namespace objrecon {
@@ -30,8 +31,12 @@ enum class DepthMode {
   Raw,      ///< Raw depth; invalid pixels are dropped. The baseline.
   Recover,  ///< Depth recovery only: holes filled by the 5x5 mask-restricted mean (paper).
   Surface,  ///< Recovery and optimisation against the object's own surface (default).
+  /// Learned VJTR (Eq. (8)-(9), K learned): depth and confidence from a DepthEstimate; raw
+  /// depth is kept where it agrees with the estimate, replaced where not, and points of low
+  /// confidence are dropped.
+  Learned,
 };
-[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface"
+[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned"
 [[nodiscard]] std::string to_string(DepthMode m);
 
 struct VjtrParams {
@@ -74,6 +79,9 @@ struct VjtrParams {
   double tol_abs_m = 0.004;
   double tol_sigma = 3.0;
   double noise_coeff = 0.0015;     ///< 1/m; sigma = 1.5 mm at 1 m.
+  /// Learned mode: points whose estimated confidence is lower are dropped (counted in
+  /// VjtrResult::low_confidence). In [0, 1].
+  double min_confidence = 0.5;
   double min_depth_m = 0.1;        ///< Depth outside [min, max] counts as invalid, metres.
   double max_depth_m = 10.0;
   void validate() const;           ///< Throws std::invalid_argument.
@@ -91,6 +99,7 @@ struct VjtrResult {
   std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
   std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
   std::size_t edge_dropped = 0;         ///< Dropped on the contour ring or a grazing surface.
+  std::size_t low_confidence = 0;       ///< Learned mode: dropped for low confidence.
 };
 
 /// Lattice offset a for stride selection: pixels with (u + a v) mod stride == 0 form a lattice
@@ -103,7 +112,10 @@ struct VjtrResult {
 
 /// Runs VJTR on one instance. Preconditions: frame colour, depth and mask have one size, the
 /// intrinsics are valid, and instance.box, unless empty, contains the whole mask. Points carry (u, v), `instance_id` and the instance's class.
+/// Learned mode needs `estimate` (throws std::invalid_argument without one); an empty estimate
+/// leaves every point unresolved. Other modes ignore it.
 [[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
-                              std::uint16_t instance_id, const VjtrParams& params);
+                              std::uint16_t instance_id, const VjtrParams& params,
+                              const DepthEstimate* estimate = nullptr);
 
 }  // namespace objrecon

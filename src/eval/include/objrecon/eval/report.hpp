@@ -30,6 +30,7 @@ struct ObjectRow {
   double p2s_mean_mm = kNaN;    ///< Point-to-surface distance of those points, mm.
   double p2s_median_mm = kNaN;
   double p2s_p95_mm = kNaN;
+  double p2s_max_mm = kNaN;     ///< Largest distance of those points, mm (Mean row: the largest over objects).
   double far_pct = kNaN;        ///< Share of points further than EvalParams::far_threshold_m, %.
   double coverage_pct = kNaN;   ///< Covered / visible GT pixels over all frames (unmatched: 0 covered), %.
   double iou = kNaN;            ///< Mean mask IoU over the object's frames (unmatched: 0).
