@@ -1,4 +1,4 @@
-// Learned VJTR per frame on the held-out YCB-Video scene 0002 (frame 000000, its six objects,
+// Learned VJTR per frame on the held-out YCB-Video scene 0002 (frame 000001, its six objects,
 // ground-truth masks, 640x480): the estimator alone (crops + one batched forward pass) and the
 // whole reconstruction (estimator + fusion + BCC-Drop), beside geometric VJTR. The model is the
 // shipped one, or $OBJRECON_VJTR_MODEL (scripts/measure-vjtr times every ablation model so).

@@ -1,5 +1,5 @@
 // C++ (crop builder + OpenCV DNN) against PyTorch (crops.py + the training checkpoint) for the
-// shipped learned-VJTR model on real frame 0002/000000: the fixture data/parity-0002.json is
+// shipped learned-VJTR model on real frame 0002/000001: the fixture data/parity-0002.json is
 // written by `python3 -m objrecon_vjtr.parity_fixture` (training/README.md) when the model is
 // shipped. Tolerance: crops equal to 1e-4 in every channel sum (z_med to 1e-6 m), network
 // outputs to 1e-4 (corrected relative depth, i.e. 5 um; confidence).
