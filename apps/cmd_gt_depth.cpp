@@ -25,7 +25,8 @@ int run_gt_depth_command(const GtDepthCliOptions& o) {
     auto source = io::open_source(so);
     const auto models = source->models_dir();
     const auto names = source->class_names();
-    if (!models || names.empty()) throw std::invalid_argument(o.input + ": scene has no models/ folder");
+    if (!models || names.empty())
+      throw std::invalid_argument(o.input + ": scene has no models/ folder");
     std::map<int, TriangleMesh> meshes;
     std::filesystem::create_directories(o.out);
     const std::size_t total = source->size().value_or(0);
@@ -35,13 +36,15 @@ int run_gt_depth_command(const GtDepthCliOptions& o) {
       for (const auto& pose : frame->gt_poses) {
         const int c = pose.class_id;
         if (c <= 0 || static_cast<std::size_t>(c) >= names.size())
-          throw std::invalid_argument(o.input + ": frame " + frame->id + ": class id " + std::to_string(c) +
-                                      " has no model");
+          throw std::invalid_argument(o.input + ": frame " + frame->id + ": class id " +
+                                      std::to_string(c) + " has no model");
         auto it = meshes.find(c);
-        if (it == meshes.end()) it = meshes.emplace(c, io::read_obj(*models / names[c] / "textured_simple.obj")).first;
+        if (it == meshes.end())
+          it = meshes.emplace(c, io::read_obj(*models / names[c] / "textured_simple.obj")).first;
         ptrs.push_back(&it->second);
       }
-      const RenderResult gt = eval::render_ground_truth(*frame, ptrs, frame->depth.width, frame->depth.height);
+      const RenderResult gt =
+          eval::render_ground_truth(*frame, ptrs, frame->depth.width, frame->depth.height);
       const std::filesystem::path dir(o.out);
       io::write_depth_png16(dir / (frame->id + "-depth-gt.png"), gt.depth, o.factor_depth);
       io::write_label_png16(dir / (frame->id + "-owner-gt.png"), gt.owner);

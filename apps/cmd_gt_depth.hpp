@@ -7,8 +7,8 @@
 namespace objrecon::app {
 
 struct GtDepthCliOptions {
-  std::string input;   ///< YCB-Video-layout scene with poses and models (required).
-  std::string out;     ///< Folder for NNNNNN-depth-gt.png and NNNNNN-owner-gt.png (required).
+  std::string input;  ///< YCB-Video-layout scene with poses and models (required).
+  std::string out;    ///< Folder for NNNNNN-depth-gt.png and NNNNNN-owner-gt.png (required).
   std::string format = "auto";
   double factor_depth = 10000.0;  ///< depth-gt.png value / factor = metres (YCB-Video's factor).
 };

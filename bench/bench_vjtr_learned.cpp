@@ -38,8 +38,9 @@ const Scene* scene() {
 
 std::filesystem::path model_path() {
   const char* env = std::getenv("OBJRECON_VJTR_MODEL");
-  return env != nullptr && *env ? std::filesystem::path(env)
-                                : std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / "vjtr-ycbv-r18.vjtr";
+  return env != nullptr && *env
+             ? std::filesystem::path(env)
+             : std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / "vjtr-ycbv-r18.vjtr";
 }
 
 std::shared_ptr<const objrecon::vjtr_dnn::LearnedDepth> estimator(int threads) {
@@ -79,7 +80,13 @@ void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
 
 BENCHMARK(BM_LearnedEstimate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ReconstructFrame, learned, objrecon::DepthMode::Learned)
-    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ReconstructFrame, surface, objrecon::DepthMode::Surface)
-    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

@@ -16,7 +16,9 @@ std::pair<float, float> DepthEstimate::sample(int u, int v) const {
   const int x1 = std::min(x0 + 1, n - 1), y1 = std::min(y0 + 1, n - 1);
   const double fx = x - x0, fy = y - y0;
   auto at = [&](const std::vector<float>& g) {
-    auto c = [&](int yy, int xx) { return static_cast<double>(g[static_cast<std::size_t>(yy) * n + xx]); };
+    auto c = [&](int yy, int xx) {
+      return static_cast<double>(g[static_cast<std::size_t>(yy) * n + xx]);
+    };
     const double a = c(y0, x0) * (1 - fx) + c(y0, x1) * fx;
     const double b = c(y1, x0) * (1 - fx) + c(y1, x1) * fx;
     return static_cast<float>(a * (1 - fy) + b * fy);

@@ -13,7 +13,8 @@ int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 
 Crop build_crop(const Frame& f, const MaskImage& mask, const BBox& box, const CropParams& p) {
   if (!f.depth.same_size(f.color) || !mask.same_size(f.depth))
-    throw std::invalid_argument("vjtr_dnn::build_crop: colour, depth and mask must have the same size");
+    throw std::invalid_argument(
+        "vjtr_dnn::build_crop: colour, depth and mask must have the same size");
   if (box.empty()) throw std::invalid_argument("vjtr_dnn::build_crop: empty box");
   const int n = p.size;
   const int m = std::max(box.width(), box.height());

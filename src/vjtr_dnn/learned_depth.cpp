@@ -12,7 +12,8 @@ namespace {
 /// Sets OpenCV's thread pool for a scope and restores it (0 or the current size: no change).
 class ThreadScope {
  public:
-  explicit ThreadScope(int threads) : prev_(cv::getNumThreads()), set_(threads > 0 && threads != prev_) {
+  explicit ThreadScope(int threads)
+      : prev_(cv::getNumThreads()), set_(threads > 0 && threads != prev_) {
     if (set_) cv::setNumThreads(threads);
   }
   ~ThreadScope() {
@@ -48,11 +49,13 @@ LearnedDepth::LearnedDepth(const LearnedDepthParams& params) : impl_(std::make_u
   impl_->name = params.model.string();
   impl_->threads = params.threads;
   try {
-    impl_->net = cv::dnn::readNetFromONNX(reinterpret_cast<const char*>(f.onnx.data()), f.onnx.size());
+    impl_->net =
+        cv::dnn::readNetFromONNX(reinterpret_cast<const char*>(f.onnx.data()), f.onnx.size());
     impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
     impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   } catch (const cv::Exception& e) {
-    throw std::runtime_error(impl_->name + ": the ONNX graph cannot be read by OpenCV DNN (" + e.err + ")");
+    throw std::runtime_error(impl_->name + ": the ONNX graph cannot be read by OpenCV DNN (" +
+                             e.err + ")");
   }
   if (impl_->net.empty()) throw std::runtime_error(impl_->name + ": the ONNX graph is empty");
 }
@@ -76,8 +79,9 @@ std::vector<float> LearnedDepth::forward(const std::vector<float>& input, int ba
   const int c = static_cast<int>(impl_->meta.channels.size());
   const std::size_t per = static_cast<std::size_t>(c) * n * n;
   if (batch < 1 || input.size() != per * static_cast<std::size_t>(batch))
-    throw std::invalid_argument(impl_->name + ": forward: input of " + std::to_string(input.size()) +
-                                " values is not " + std::to_string(batch) + " x " + std::to_string(per));
+    throw std::invalid_argument(impl_->name + ": forward: input of " +
+                                std::to_string(input.size()) + " values is not " +
+                                std::to_string(batch) + " x " + std::to_string(per));
   const int sizes[] = {batch, c, n, n};
   const cv::Mat blob(4, sizes, CV_32F, const_cast<float*>(input.data()));
   std::lock_guard<std::mutex> lock(impl_->mutex);
@@ -91,14 +95,15 @@ std::vector<float> LearnedDepth::forward(const std::vector<float>& input, int ba
   }
   const std::size_t want = static_cast<std::size_t>(batch) * 2 * n * n;
   if (out.type() != CV_32F || out.total() != want)
-    throw std::runtime_error(impl_->name + ": the graph's output is not " + std::to_string(batch) + " x 2 x " +
-                             std::to_string(n) + " x " + std::to_string(n));
+    throw std::runtime_error(impl_->name + ": the graph's output is not " + std::to_string(batch) +
+                             " x 2 x " + std::to_string(n) + " x " + std::to_string(n));
   const cv::Mat cont = out.isContinuous() ? out : out.clone();
   const auto* p = cont.ptr<float>();
   return std::vector<float>(p, p + want);
 }
 
-std::vector<DepthEstimate> LearnedDepth::estimate(const Frame& frame, const std::vector<Instance>& instances) const {
+std::vector<DepthEstimate> LearnedDepth::estimate(const Frame& frame,
+                                                  const std::vector<Instance>& instances) const {
   const CropParams cp = crop_params();
   const int n = cp.size;
   const std::size_t nn = static_cast<std::size_t>(n) * n;
@@ -118,7 +123,8 @@ std::vector<DepthEstimate> LearnedDepth::estimate(const Frame& frame, const std:
     const Crop& c = crops[batch_of[b]];
     for (std::size_t k = 0; k < chans.size(); ++k) {
       const float* src = c.x.data() + static_cast<std::size_t>(chans[k]) * nn;
-      std::copy(src, src + nn, input.begin() + static_cast<std::ptrdiff_t>((b * chans.size() + k) * nn));
+      std::copy(src, src + nn,
+                input.begin() + static_cast<std::ptrdiff_t>((b * chans.size() + k) * nn));
     }
   }
   const std::vector<float> y = forward(input, static_cast<int>(batch_of.size()));

@@ -233,7 +233,7 @@ TEST(Vjtr, EmptyMaskGivesNoPointsAndBadInputThrows) {
   p.tol_abs_m = std::nan("");
   EXPECT_THROW(p.validate(), std::invalid_argument);
   EXPECT_THROW((void)parse_point_selection("every"), std::invalid_argument);
-  EXPECT_THROW((void)parse_depth_mode("learned"), std::invalid_argument);
+  EXPECT_THROW((void)parse_depth_mode("learnt"), std::invalid_argument);
 }
 
 TEST(Reconstruct, OverlapGoesToTheEarlierInstanceAndNormalizeIsOptional) {
@@ -324,7 +324,9 @@ TEST(VjtrLearned, RepairsBledDepthWithTheEstimateAndKeepsAgreeingRawDepth) {
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     const auto& q = r.points[i];
     EXPECT_NEAR(q.p.z(), plane_depth(K, q.u, q.v, s.n, s.d), 2e-4) << q.u << "," << q.v;
-    if (r.source[i] == DepthSource::Raw) EXPECT_EQ(q.p.z(), s.frame.depth.at(q.u, q.v));  // raw kept as measured
+    if (r.source[i] == DepthSource::Raw) {
+      EXPECT_EQ(q.p.z(), s.frame.depth.at(q.u, q.v));  // raw kept as measured
+    }
   }
 }
 

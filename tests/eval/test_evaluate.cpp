@@ -2,6 +2,7 @@
 // (exact, scaled, with an extra blob) give known metrics.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <system_error>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -106,6 +107,8 @@ TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
     EXPECT_LT(o.seg_rel_pct, 1e-3);
     EXPECT_LT(o.seg_abs_mm, 1e-2);
     EXPECT_LT(o.p2s_p95_mm, 1e-2);
+    EXPECT_GE(o.p2s_max_mm, o.p2s_p95_mm);
+    EXPECT_LT(o.p2s_max_mm, 0.5);
     EXPECT_EQ(o.far_pct, 0.0);
     EXPECT_EQ(o.coverage_pct, 100.0);
     EXPECT_GT(o.iou, 0.95);
@@ -113,6 +116,9 @@ TEST(EvaluateRealData, ExactPointsGiveZeroErrorFullCoverageAndCountsFrames) {
     EXPECT_DOUBLE_EQ(o.stage_ms.at("vjtr"), 2.0);
     EXPECT_GT(o.points, 1000u);
   }
+  double max_mm = 0;
+  for (const ObjectRow& o : r.objects) max_mm = std::max(max_mm, o.p2s_max_mm);
+  EXPECT_EQ(r.mean.p2s_max_mm, max_mm);  // the Mean row holds the largest over objects
   EXPECT_DOUBLE_EQ(r.objects[0].w, 100.0);
   EXPECT_DOUBLE_EQ(r.objects[3].w, 103.0);
   EXPECT_DOUBLE_EQ(r.mean.w, 101.5);

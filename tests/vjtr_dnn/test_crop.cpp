@@ -18,8 +18,10 @@ Frame frame() {
   f.depth = DepthImage(kW, kH, 0.0f);
   for (int v = 0; v < kH; ++v)
     for (int u = 0; u < kW; ++u) {
-      f.color.at(u, v) = Rgb8{static_cast<std::uint8_t>(3 * u), static_cast<std::uint8_t>(4 * v), static_cast<std::uint8_t>(u + v)};
-      f.depth.at(u, v) = ((u * 7 + v * 3) % 11 == 0) ? 0.0f : static_cast<float>(0.8 + 0.002 * u + 0.001 * v);
+      f.color.at(u, v) = Rgb8{static_cast<std::uint8_t>(3 * u), static_cast<std::uint8_t>(4 * v),
+                              static_cast<std::uint8_t>(u + v)};
+      f.depth.at(u, v) =
+          ((u * 7 + v * 3) % 11 == 0) ? 0.0f : static_cast<float>(0.8 + 0.002 * u + 0.001 * v);
     }
   return f;
 }
@@ -42,18 +44,23 @@ void expect_matches_brute_force(const Frame& f, const MaskImage& mask, const Cro
   EXPECT_EQ(c.v0, static_cast<int>(std::floor((box.v0 + box.v1 - side) / 2.0)));
   const int n = p.size;
   std::vector<float> zs;
-  auto pix = [&](int k, int o) { return o + static_cast<int>(std::floor((2.0 * k + 1) * side / (2.0 * n))); };
+  auto pix = [&](int k, int o) {
+    return o + static_cast<int>(std::floor((2.0 * k + 1) * side / (2.0 * n)));
+  };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const int u = pix(j, c.u0), v = pix(i, c.v0);
-      if (f.depth.inside(u, v) && mask.at(u, v) && f.depth.at(u, v) > 0) zs.push_back(f.depth.at(u, v));
+      if (f.depth.inside(u, v) && mask.at(u, v) && f.depth.at(u, v) > 0)
+        zs.push_back(f.depth.at(u, v));
     }
   std::sort(zs.begin(), zs.end());
   ASSERT_FALSE(zs.empty());
   const float zmed = zs[(zs.size() - 1) / 2];
   EXPECT_EQ(c.z_med, zmed);
   ASSERT_EQ(c.x.size(), static_cast<std::size_t>(kCropChannels * n * n));
-  const auto at = [&](int k, int i, int j) { return c.x[(static_cast<std::size_t>(k) * n + i) * n + j]; };
+  const auto at = [&](int k, int i, int j) {
+    return c.x[(static_cast<std::size_t>(k) * n + i) * n + j];
+  };
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const int u = pix(j, c.u0), v = pix(i, c.v0);
@@ -64,7 +71,8 @@ void expect_matches_brute_force(const Frame& f, const MaskImage& mask, const Cro
       EXPECT_EQ(at(0, i, j), mk ? rgb.r / 255.0f : 0.0f);
       EXPECT_EQ(at(1, i, j), mk ? rgb.g / 255.0f : 0.0f);
       EXPECT_EQ(at(2, i, j), mk ? rgb.b / 255.0f : 0.0f);
-      EXPECT_EQ(at(3, i, j), valid ? std::clamp((f.depth.at(u, v) - zmed) / p.scale_m, -p.clip, p.clip) : 0.0f);
+      EXPECT_EQ(at(3, i, j),
+                valid ? std::clamp((f.depth.at(u, v) - zmed) / p.scale_m, -p.clip, p.clip) : 0.0f);
       EXPECT_EQ(at(4, i, j), valid ? 0.0f : 1.0f);
       EXPECT_EQ(at(5, i, j), mk ? 1.0f : 0.0f);
       EXPECT_EQ(at(6, i, j), mk && (u + 2 * v) % 5 == 0 ? 1.0f : 0.0f);
@@ -95,7 +103,8 @@ TEST(VjtrCrop, OffTheImageCornerAndWithoutDepth) {
   expect_matches_brute_force(f, corner, p);
   f.depth = DepthImage(kW, kH, 0.0f);
   EXPECT_TRUE(build_crop(f, corner, mask_bbox(corner), p).empty());
-  EXPECT_THROW((void)build_crop(f, MaskImage(10, 10, 0), BBox{0, 0, 5, 5}, p), std::invalid_argument);
+  EXPECT_THROW((void)build_crop(f, MaskImage(10, 10, 0), BBox{0, 0, 5, 5}, p),
+               std::invalid_argument);
 }
 
 }  // namespace

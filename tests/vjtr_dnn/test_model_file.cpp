@@ -49,11 +49,14 @@ TEST(VjtrModelFile, RejectsMalformedFiles) {
   auto trailing = good;
   trailing.push_back(0);
   EXPECT_EQ(what_of(trailing), "m.vjtr: trailing bytes after the graph");
-  EXPECT_EQ(what_of(std::vector<std::uint8_t>(good.begin(), good.begin() + 20)), "m.vjtr: truncated (metadata)");
+  EXPECT_EQ(what_of(std::vector<std::uint8_t>(good.begin(), good.begin() + 20)),
+            "m.vjtr: truncated (metadata)");
   auto version = good;
   version[8] = 7;
   EXPECT_EQ(what_of(version), "m.vjtr: unsupported .vjtr version 7");
-  EXPECT_NE(what_of(write_vjtr_model_bytes("{not json", onnx)).find("m.vjtr: bad metadata: not JSON"), std::string::npos);
+  EXPECT_NE(
+      what_of(write_vjtr_model_bytes("{not json", onnx)).find("m.vjtr: bad metadata: not JSON"),
+      std::string::npos);
   auto meta_with = [&](const std::string& from, const std::string& to) {
     std::string m = kMeta;
     m.replace(m.find(from), from.size(), to);
@@ -84,7 +87,8 @@ TEST(LearnedDepth, MissingCorruptAndUnloadableModelsNameTheFile) {
         try {
           LearnedDepth d(p);
         } catch (const std::runtime_error& e) {
-          EXPECT_EQ(std::string(e.what()), p.model.string() + ": not an objrecon .vjtr model (bad magic)");
+          EXPECT_EQ(std::string(e.what()),
+                    p.model.string() + ": not an objrecon .vjtr model (bad magic)");
           throw;
         }
       },
@@ -92,13 +96,17 @@ TEST(LearnedDepth, MissingCorruptAndUnloadableModelsNameTheFile) {
   p.model = dir.path() / "bad-graph.vjtr";
   {
     const auto bytes = write_vjtr_model_bytes(kMeta, std::vector<std::uint8_t>(64, 7));
-    std::ofstream(p.model, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(p.model, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
   }
   try {
     LearnedDepth d(p);
     FAIL() << "no throw";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(p.model.string() + ": the ONNX graph cannot be read by OpenCV DNN", 0), 0u)
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  p.model.string() + ": the ONNX graph cannot be read by OpenCV DNN", 0),
+              0u)
         << e.what();
   }
   p.model.clear();

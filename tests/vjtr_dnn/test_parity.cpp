@@ -17,7 +17,8 @@
 namespace objrecon::vjtr_dnn {
 namespace {
 
-const std::filesystem::path kModel = std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / "vjtr-ycbv-r18.vjtr";
+const std::filesystem::path kModel =
+    std::filesystem::path(OBJRECON_SOURCE_DIR) / "models" / "vjtr-ycbv-r18.vjtr";
 
 std::string fnv1a64(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -58,7 +59,8 @@ TEST(VjtrParity, CppMatchesPyTorchOnARealFrame) {
     SCOPED_TRACE("class " + std::to_string(cls));
     Instance inst;
     inst.mask = MaskImage(frame->depth.width, frame->depth.height, 0);
-    for (std::size_t i = 0; i < inst.mask.data.size(); ++i) inst.mask.data[i] = frame->gt_label->data[i] == cls;
+    for (std::size_t i = 0; i < inst.mask.data.size(); ++i)
+      inst.mask.data[i] = frame->gt_label->data[i] == cls;
     inst.box = mask_bbox(inst.mask);
     const Crop c = build_crop(*frame, inst.mask, inst.box, cp);
     ASSERT_FALSE(c.empty());
@@ -70,7 +72,8 @@ TEST(VjtrParity, CppMatchesPyTorchOnARealFrame) {
     for (int k = 0; k < kCropChannels; ++k) {
       double s = 0;
       for (std::size_t q = 0; q < nn; ++q) s += c.x[static_cast<std::size_t>(k) * nn + q];
-      EXPECT_NEAR(s, sums[static_cast<std::size_t>(k)], 1e-4 * std::max(1.0, std::fabs(s))) << "channel " << k;
+      EXPECT_NEAR(s, sums[static_cast<std::size_t>(k)], 1e-4 * std::max(1.0, std::fabs(s)))
+          << "channel " << k;
     }
     std::vector<float> input;
     for (int k : net.meta().channels)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "objrecon/core/types.hpp"
@@ -29,8 +30,8 @@ class DepthEstimator {
   virtual ~DepthEstimator() = default;
   /// One estimate per instance, in order; an empty one where the instance has no valid depth.
   /// Must be safe to call from one thread at a time per object; implementations may lock.
-  [[nodiscard]] virtual std::vector<DepthEstimate> estimate(const Frame& frame,
-                                                            const std::vector<Instance>& instances) const = 0;
+  [[nodiscard]] virtual std::vector<DepthEstimate> estimate(
+      const Frame& frame, const std::vector<Instance>& instances) const = 0;
 };
 
 }  // namespace objrecon

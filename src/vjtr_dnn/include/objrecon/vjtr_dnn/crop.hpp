@@ -3,8 +3,8 @@
 //
 // Around the mask's tight box [u0, u1) x [v0, v1) with m = max(width, height):
 //   pad = max(2, m / 8), S = m + 2 pad, cu0 = floor((u0 + u1 - S) / 2), cv0 likewise;
-// cell (i, j) of the N x N crop samples pixel (cu0 + ((2j + 1) S) / (2N), cv0 + ((2i + 1) S) / (2N))
-// (integer division; nearest). Outside the image: no mask, colour or depth. Channels:
+// cell (i, j) of the N x N crop samples pixel (cu0 + ((2j + 1) S) / (2N), cv0 + ((2i + 1) S) /
+// (2N)) (integer division; nearest). Outside the image: no mask, colour or depth. Channels:
 //   0-2 RGB' / 255 inside the mask, 3 D = clip((z - z_med) / scale, +-clip) where depth is valid,
 //   4 hole (1 = invalid depth), 5 instance mask, 6 2DM ((u + a v) mod stride == 0 in the mask).
 // z_med = lower median of the valid depth of the mask cells.
@@ -37,6 +37,7 @@ struct Crop {
 
 /// Builds the crop of `mask` (tight box `box`, non-empty). Empty crop when no mask cell has
 /// valid depth. Preconditions: colour, depth and mask of one size (throws std::invalid_argument).
-[[nodiscard]] Crop build_crop(const Frame& frame, const MaskImage& mask, const BBox& box, const CropParams& p);
+[[nodiscard]] Crop build_crop(const Frame& frame, const MaskImage& mask, const BBox& box,
+                              const CropParams& p);
 
 }  // namespace objrecon::vjtr_dnn

@@ -28,8 +28,8 @@ class LearnedDepth final : public DepthEstimator {
   LearnedDepth(const LearnedDepth&) = delete;
   LearnedDepth& operator=(const LearnedDepth&) = delete;
 
-  [[nodiscard]] std::vector<DepthEstimate> estimate(const Frame& frame,
-                                                    const std::vector<Instance>& instances) const override;
+  [[nodiscard]] std::vector<DepthEstimate> estimate(
+      const Frame& frame, const std::vector<Instance>& instances) const override;
 
   /// The network alone: `batch` inputs of meta().channels.size() x N x N (channel-major) ->
   /// batch x 2 x N x N (corrected relative depth, confidence). Thread-safe (locks).
