@@ -6,6 +6,7 @@ add_executable(objrecon
   cmd_run.cpp
   cmd_batch.cpp
   cmd_eval.cpp
+  cmd_gt_depth.cpp
   cmd_synth.cpp
   cmd_render.cpp
   cmd_view.cpp
@@ -16,8 +17,11 @@ target_link_libraries(objrecon PRIVATE objrecon::pipeline objrecon::eval objreco
 target_link_libraries(objrecon PRIVATE objrecon::viz objrecon::io_live)
 # --segmenter yolact: the DNN segmenter; the shipped model is looked up in the source tree too.
 target_link_libraries(objrecon PRIVATE objrecon::segment_dnn objrecon_opencv_dnn)
+# --depth learned: learned VJTR (objrecon::vjtr_dnn).
+target_link_libraries(objrecon PRIVATE objrecon::vjtr_dnn)
 target_compile_definitions(objrecon PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 install(TARGETS objrecon RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The shipped YOLACT++ model, where shipped_model_candidates() looks next to an installed bin/.
-install(FILES ${PROJECT_SOURCE_DIR}/models/yolact-ycbv-r18l.yolact DESTINATION ${OBJRECON_INSTALL_MODELSDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/models/yolact-ycbv-r18l.yolact ${PROJECT_SOURCE_DIR}/models/vjtr-ycbv-r18.vjtr
+        DESTINATION ${OBJRECON_INSTALL_MODELSDIR})

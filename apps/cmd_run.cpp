@@ -44,7 +44,13 @@ void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
   auto& v = o.recon.vjtr;
   cmd.add_option("--points", o.points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
   cmd.add_option("--stride", v.stride, "Stride selection: k = w / stride")->capture_default_str();
-  cmd.add_option("--depth", o.depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface")->capture_default_str();
+  cmd.add_option("--depth", o.depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface|learned (network)")
+      ->capture_default_str();
+  cmd.add_option("--vjtr-model", o.vjtr_model,
+                 std::string("--depth learned: model file (default: the shipped models/") + kShippedVjtrModel + ")");
+  cmd.add_option("--min-confidence", o.recon.vjtr.min_confidence, "--depth learned: drop points of lower confidence")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--bcc", o.bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();
   cmd.add_option("--lambda", o.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
   cmd.add_option("--neighbor-fraction", o.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
@@ -87,6 +93,7 @@ pipeline::RunOptions pipeline_options(const RunCliOptions& o) {
   ro.recon.bcc.mode = parse_bcc_mode(o.bcc);
   ro.max_frames = o.max_frames;
   ro.export_format = pipeline::parse_export_format(o.export_format);
+  attach_learned_vjtr(ro.recon, o.vjtr_model, o.recon.threads);
   ro.validate();
   return ro;
 }

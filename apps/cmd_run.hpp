@@ -26,6 +26,7 @@ struct RunCliOptions {
   std::string export_format = "none";
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
   ReconstructParams recon;
+  std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
 };
 
 /// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.

@@ -8,6 +8,7 @@
 
 #include "cmd_batch.hpp"
 #include "cmd_eval.hpp"
+#include "cmd_gt_depth.hpp"
 #include "cmd_record.hpp"
 #include "cmd_render.hpp"
 #include "cmd_run.hpp"
@@ -49,6 +50,11 @@ int main(int argc, char** argv) {
       ->excludes(e_input);
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
   app::add_segmenter_options(*e, ev.segmenter, e_recon);
+  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned")
+      ->capture_default_str()
+      ->excludes(e_recon);
+  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned: model file (default: shipped)")
+      ->excludes(e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
@@ -116,6 +122,13 @@ int main(int argc, char** argv) {
   sy->add_option("--distractors-max", syn.distractors_max, "ycb-train: most distractor shapes")->capture_default_str();
   sy->add_option("--frames-per-layout", syn.frames_per_layout, "ycb-train: camera poses per scene")->capture_default_str();
 
+  app::GtDepthCliOptions gd;
+  auto* g = app.add_subcommand("gt-depth", "Ground-truth depth and owner per frame from the posed meshes (eval rasteriser)");
+  g->add_option("--input", gd.input, "YCB-Video-layout scene with poses and models")->required();
+  g->add_option("--out", gd.out, "Folder for NNNNNN-depth-gt.png and NNNNNN-owner-gt.png")->required();
+  g->add_option("--format", gd.format, "auto|ycbv|tum|folder")->capture_default_str();
+  g->add_option("--factor-depth", gd.factor_depth, "depth-gt.png value / factor = metres")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {
@@ -125,6 +138,7 @@ int main(int argc, char** argv) {
   if (b->parsed()) return app::run_batch_command(bt);
   if (e->parsed()) return app::run_eval_command(ev);
   if (sy->parsed()) return app::run_synth_command(syn);
+  if (g->parsed()) return app::run_gt_depth_command(gd);
   if (rn->parsed()) return app::run_render_command(rd);
   if (vi->parsed()) return app::run_view_command(vw);
   if (re->parsed()) return app::run_record_command(rc);
