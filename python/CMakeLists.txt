@@ -28,3 +28,11 @@ foreach(f objrecon/__init__.py objrecon/open3d_helpers.py)
 endforeach()
 add_custom_target(objrecon_python_files ALL DEPENDS ${OBJRECON_PYTHON_COPIES})
 add_dependencies(objrecon_python objrecon_python_files)
+
+# `cmake --install`: the package folder under <prefix>/lib/python3/dist-packages (Debian's path for
+# /usr; elsewhere put <prefix>/lib/python3/dist-packages on PYTHONPATH), finding the objrecon
+# libraries through a relative RUNPATH.
+set(OBJRECON_INSTALL_PYTHONDIR "lib/python3/dist-packages/objrecon")
+set_target_properties(objrecon_python PROPERTIES INSTALL_RPATH "$ORIGIN/../../../../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS objrecon_python LIBRARY DESTINATION ${OBJRECON_INSTALL_PYTHONDIR})
+install(FILES objrecon/__init__.py objrecon/open3d_helpers.py DESTINATION ${OBJRECON_INSTALL_PYTHONDIR})
