@@ -47,6 +47,7 @@ int run_render_command(const RenderCliOptions& o) {
       const auto seg = make_segmenter(o.segmenter, *source, params.threads);
       scene = viz::scene_from_reconstruction(*frame, reconstruct(*frame, seg->segment(*frame), params));
     }
+    d.point_size_m = viz::point_size_for(scene, d.point_size_m);
     const viz::Layout lay = viz::layout_for(scene.image.width, scene.image.height, d.show_image, w, h);
     d.camera = viz::camera_for(view, scene, static_cast<float>(lay.view_w) / static_cast<float>(h));
     d.overlay = {"FRAME " + scene.frame_id, std::to_string(scene.objects.size()) + " OBJECTS  " +

@@ -30,11 +30,15 @@ int run_synth_command(const SynthCliOptions& options) {
       p.train.distractors_min = options.distractors_min;
       p.train.distractors_max = options.distractors_max;
       p.train.frames_per_layout = options.frames_per_layout;
+    } else if (p.layout == synth::Layout::Office) {
+      p.office.models_dir = options.models_textured;
+      p.office.frames = options.frames;
+      p.office.seed = options.seed;
     }
     const synth::SynthSummary s = synth::generate(p, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
     bar.finish();
     std::fprintf(stderr, "wrote %zu frames with %zu %s (%s sensor) to %s\n", s.frames, s.class_names.size() - 1,
-                 p.layout == synth::Layout::YcbTrain ? "classes" : "objects", options.sensor.c_str(),
+                 p.layout == synth::Layout::Tabletop ? "objects" : "classes", options.sensor.c_str(),
                  s.out_dir.string().c_str());
     return 0;
   } catch (const std::exception& e) {

@@ -16,8 +16,8 @@ struct SynthCliOptions {
   std::string motion = "static";   ///< static|orbit.
   std::string models;             ///< YCB models folder; empty = built-in shapes.
   int threads = 1;                ///< Frames rendered at once.
-  std::string layout = "tabletop";  ///< tabletop|ycb-train.
-  // ycb-train layout:
+  std::string layout = "tabletop";  ///< tabletop|ycb-train|office.
+  // ycb-train and office layouts:
   std::string models_textured;    ///< Textured YCB models folder (<class>/textured.obj), required.
   int objects_min = 3, objects_max = 8;
   int distractors_min = 0, distractors_max = 4;

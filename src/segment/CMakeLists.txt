@@ -7,6 +7,8 @@ add_library(objrecon_segment
   regions.cpp
   components.cpp
   table.cpp
+  supports.cpp
+  furniture.cpp
   masks.cpp
 )
 add_library(objrecon::segment ALIAS objrecon_segment)

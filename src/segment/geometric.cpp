@@ -38,6 +38,18 @@ void GeometricParams::validate() const {
   if (!(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0)) bad("min_inside_fraction must be in [0, 1]");
   if (!(hull_margin >= 0.0)) bad("hull_margin must be >= 0");
   if (min_pixels < 1) bad("min_pixels must be >= 1");
+  supports.validate();
+  if (!(span_tol >= 0.0)) bad("span_tol must be >= 0");
+  if (!(span_margin >= 0.0)) bad("span_margin must be >= 0");
+  if (!(sparse_min_length > 0.0 && sparse_fill >= 0.0)) bad("sparse_min_length must be > 0, sparse_fill >= 0");
+  if (!(strip_width >= 0.0)) bad("strip_width must be >= 0");
+  if (!(thin_min_height > 0.0)) bad("thin_min_height must be > 0");
+  if (!(thin_ratio > 1.0)) bad("thin_ratio must be > 1");
+  if (!(max_area > 0.0)) bad("max_area must be > 0");
+  if (!(bar_min_lift >= 0.0 && bar_max_height >= 0.0 && bar_max_width >= 0.0 && bar_min_length >= 0.0)) bad("bar_* must be >= 0");
+  if (!(planar_rms >= 0.0)) bad("planar_rms must be >= 0");
+  if (!(planar_area > 0.0)) bad("planar_area must be > 0");
+  if (!(planar_length > 0.0)) bad("planar_length must be > 0");
   if (threads < 1) bad("threads must be >= 1");
 }
 
@@ -114,7 +126,7 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
         const std::size_t i = c.index(u, v);
         if (!c.valid(i)) continue;
         const Eigen::Vector3f& x = c.points[i];
-        if (table.found() && table.height[i] < p.table_tol_abs + p.table_tol_quad * x.z() * x.z()) {
+        if (table.found() && (table.wall[i] || table.height[i] < p.table_tol_abs + p.table_tol_quad * x.z() * x.z())) {
           out.cls[i] = CellClass::Plane;
           continue;
         }
@@ -155,7 +167,9 @@ GeometricResult GeometricSegmenter::segment_detailed(const Frame& frame) const {
   res.cloud = make_organized_cloud(frame, p.cloud, p.threads);
   const OrganizedCloud& c = res.cloud;
   res.plane = fit_support_plane(c, p.plane);
-  const detail::Table table = detail::make_table(c, res.plane, p);
+  const double cell_angle = static_cast<double>(c.step) / frame.intrinsics.fx;
+  res.supports = find_supports(c, p.plane, p.supports, res.plane, cell_angle, frame.gravity);
+  const detail::Table table = detail::make_table(c, res.supports, cell_angle, p);
   Classified k = classify(c, table, p);
   detail::GridLabels labels = detail::watershed_regions(c, k.cls, k.strength, p);
   detail::merge_regions(c, k.cls, k.strength, p, labels);

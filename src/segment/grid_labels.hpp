@@ -13,12 +13,27 @@ namespace objrecon::segment::detail {
 
 enum class CellClass : std::uint8_t { Invalid, Plane, Object };
 
-/// The support surface: the fitted plane plus a smooth local offset (sensor warp, a bent board).
+/// The support surfaces: the reference support's plane (`fit`, normal = up) plus, per cell, the
+/// height of the support beneath the cell over that plane (the reference support's smooth local
+/// offset for a sensor warp or a bent board; the plane of another support).
 struct Table {
-  const PlaneFit* fit = nullptr;  ///< Null or !found: no table.
-  std::vector<float> offset;      ///< Per cell: local table height over the plane, metres.
-  std::vector<float> height;      ///< Per valid cell: height over the local table, metres.
+  const PlaneFit* fit = nullptr;        ///< Reference support; null or !found: no table.
+  const Supports* supports = nullptr;   ///< Every support (fit is one of them).
+  std::vector<float> offset;      ///< Per cell: local support height over the reference plane, metres.
+  std::vector<float> height;      ///< Per valid cell: height over its local support, metres.
+  std::vector<int> support;       ///< Per cell: index of the support beneath it (0 when one support).
+  std::vector<float> ref_local;   ///< Per cell: the reference support's local offset (box mean).
+  std::vector<std::uint8_t> wall; ///< Per cell: 1 on a wall (background).
+  double cell_angle = 0;          ///< Grid step / focal length (rad), for cell areas.
   [[nodiscard]] bool found() const { return fit != nullptr && fit->found; }
+  [[nodiscard]] std::size_t count() const { return supports == nullptr ? 0 : supports->supports.size(); }
+  [[nodiscard]] const PlaneFit& fit_of(std::size_t k) const { return supports->supports[k].fit; }
+  /// Height of cell point x (cell i) over support k, metres.
+  [[nodiscard]] float height_over(std::size_t i, std::size_t k, const Eigen::Vector3f& x) const {
+    if (support[i] == static_cast<int>(k)) return height[i];
+    const double h = fit_of(k).plane.distance(x.cast<double>());
+    return static_cast<float>(k == supports->reference ? h - ref_local[i] : h);
+  }
   /// Whether a point at depth z and height h over the plane (before the local offset of cell i)
   /// lies on or below the table.
   [[nodiscard]] bool on_table(std::size_t i, double h, double z, const GeometricParams& p) const {
@@ -26,9 +41,11 @@ struct Table {
   }
 };
 
-/// Local table offsets: the normalised box mean (table_window cells) of the plane distances of
-/// the plane inliers, refined once without the cells that then lie off the table.
-[[nodiscard]] Table make_table(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p);
+/// Local support per cell: the highest support that the cell is on or above and whose hull
+/// (grown by hull_margin) holds its projection; else the highest it is on or above; else the
+/// lowest. The reference support's local offset is the normalised box mean (table_window cells)
+/// of the plane distances of its inliers, refined once without the cells then off the table.
+[[nodiscard]] Table make_table(const OrganizedCloud& c, const Supports& s, double cell_angle, const GeometricParams& p);
 
 /// Component id per cell, -1 = none; ids are 0..count-1.
 struct GridLabels {
@@ -106,6 +123,12 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
                    const GeometricParams& p, GridLabels& labels);
 /// Drops components that are too small or not supported by the plane; renumbers the rest.
 void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels);
+/// Components (of those with check[l]) that are furniture or background, standing on support
+/// support[l]: they span supports, are thin and tall, or are large planar segments (see
+/// GeometricParams).
+[[nodiscard]] std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p,
+                                          const GridLabels& labels, const std::vector<std::size_t>& support,
+                                          const std::vector<char>& check);
 /// Merges a container's inside B into its outside A: B rests on no table cell (at most
 /// cavity_max_plane_contact of its perimeter touches the table at B's depth), A is B's main
 /// neighbour (also across up to 4 cells without depth or component) and lies in front of B along

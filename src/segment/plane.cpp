@@ -118,13 +118,34 @@ std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
 
 }  // namespace
 
+std::vector<Eigen::Vector2d> inlier_hull(const OrganizedCloud& c, const PlaneFit& fit) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int v = 0; v < c.height; ++v) {
+    int first = -1, last = -1;
+    for (int u = 0; u < c.width; ++u) {
+      if (!fit.inliers[c.index(u, v)]) continue;
+      if (first < 0) first = u;
+      last = u;
+    }
+    if (first < 0) continue;
+    pts.push_back(fit.to_plane(c.points[c.index(first, v)].cast<double>()));
+    if (last != first) pts.push_back(fit.to_plane(c.points[c.index(last, v)].cast<double>()));
+  }
+  return convex_hull(std::move(pts));
+}
+
 PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
+  return fit_support_plane(c, p, std::vector<std::uint8_t>(c.size(), 0));
+}
+
+PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const std::vector<std::uint8_t>& exclude) {
   p.validate();
+  if (exclude.size() != c.size()) throw std::invalid_argument("fit_support_plane: exclude mask size differs from the cloud");
   PlaneFit fit;
   fit.inliers.assign(c.size(), 0);
   // Scoring set (an even subsample of the cells with normals) and refit set (every third cell
   // in both directions).
-  auto usable = [&](std::size_t i) { return c.valid(i) && c.has_normal(i); };
+  auto usable = [&](std::size_t i) { return exclude[i] == 0 && c.valid(i) && c.has_normal(i); };
   auto sample = [&](std::size_t i) {
     return Sample{c.points[i], c.normals[i], static_cast<float>(plane_tolerance(p, c.points[i].z()))};
   };
@@ -206,21 +227,7 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   const Eigen::Vector3d ref = std::abs(P.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   fit.e1 = P.n.cross(ref).normalized();
   fit.e2 = P.n.cross(fit.e1);
-  // Points on a plane in front of the camera map to the image by a homography, which keeps
-  // convex hulls: the leftmost and rightmost inlier of each grid row carry the whole hull.
-  std::vector<Eigen::Vector2d> pts;
-  for (int v = 0; v < c.height; ++v) {
-    int first = -1, last = -1;
-    for (int u = 0; u < c.width; ++u) {
-      if (!fit.inliers[c.index(u, v)]) continue;
-      if (first < 0) first = u;
-      last = u;
-    }
-    if (first < 0) continue;
-    pts.push_back(fit.to_plane(c.points[c.index(first, v)].cast<double>()));
-    if (last != first) pts.push_back(fit.to_plane(c.points[c.index(last, v)].cast<double>()));
-  }
-  fit.hull = convex_hull(std::move(pts));
+  fit.hull = inlier_hull(c, fit);
   return fit;
 }
 

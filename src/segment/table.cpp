@@ -57,27 +57,58 @@ std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const
 
 }  // namespace
 
-Table make_table(const OrganizedCloud& c, const PlaneFit& fit, const GeometricParams& p) {
+Table make_table(const OrganizedCloud& c, const Supports& s, double cell_angle, const GeometricParams& p) {
   Table t;
-  t.fit = &fit;
+  t.supports = &s;
+  t.cell_angle = cell_angle;
   t.offset.assign(c.size(), 0.0f);
   t.height.assign(c.size(), 0.0f);
-  if (!fit.found) return t;
+  t.support.assign(c.size(), 0);
+  t.ref_local.assign(c.size(), 0.0f);
+  t.wall.assign(c.size(), 0);
+  if (!s.found) return t;
+  const PlaneFit& fit = s.supports[s.reference].fit;
+  t.fit = &fit;
   std::vector<float> dist(c.size(), 0.0f);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (c.valid(i)) dist[i] = static_cast<float>(fit.plane.distance(c.points[i].cast<double>()));
   }
   const int r = p.table_window / 2;
   std::vector<std::uint8_t> use(fit.inliers);
-  t.offset = box_mean(c.width, c.height, dist, use, r, 0.0f);
+  t.ref_local = box_mean(c.width, c.height, dist, use, r, 0.0f);
   // Refine without the inliers that the first estimate puts off the table (object bases).
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!use[i]) continue;
     const double z = c.points[i].z();
-    use[i] = std::abs(dist[i] - t.offset[i]) < p.table_tol_abs + p.table_tol_quad * z * z;
+    use[i] = std::abs(dist[i] - t.ref_local[i]) < p.table_tol_abs + p.table_tol_quad * z * z;
   }
-  t.offset = box_mean(c.width, c.height, dist, use, r, 0.0f);
-  for (std::size_t i = 0; i < c.size(); ++i) t.height[i] = dist[i] - t.offset[i];
+  t.ref_local = box_mean(c.width, c.height, dist, use, r, 0.0f);
+  for (const PlaneFit& w : s.walls) {
+    for (std::size_t i = 0; i < c.size(); ++i) t.wall[i] |= w.inliers[i];
+  }
+  const std::size_t n = s.supports.size();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    std::size_t k = s.reference;
+    if (n > 1 && c.valid(i)) {
+      const Eigen::Vector3d x = c.points[i].cast<double>();
+      const double tol = p.table_tol_abs + p.table_tol_quad * x.z() * x.z();
+      int above = -1, held = -1;
+      for (std::size_t j = n; j-- > 0 && held < 0;) {
+        const PlaneFit& f = s.supports[j].fit;
+        if (f.plane.distance(x) < -tol) continue;
+        if (above < 0) above = static_cast<int>(j);
+        if (f.hull_depth(f.to_plane(x)) > -p.hull_margin) held = static_cast<int>(j);
+      }
+      k = static_cast<std::size_t>(held >= 0 ? held : above >= 0 ? above : 0);
+    }
+    t.support[i] = static_cast<int>(k);
+    if (k == s.reference) {
+      t.offset[i] = t.ref_local[i];
+    } else if (c.valid(i)) {
+      t.offset[i] = dist[i] - static_cast<float>(s.supports[k].fit.plane.distance(c.points[i].cast<double>()));
+    }
+    t.height[i] = dist[i] - t.offset[i];
+  }
   return t;
 }
 

@@ -15,7 +15,9 @@ add_library(objrecon_synth
   shading.cpp
   resting_poses.cpp
   textured_models.cpp
+  train_items.cpp
   ycb_train.cpp
+  office.cpp
   train_look.cpp
 )
 add_library(objrecon::synth ALIAS objrecon_synth)

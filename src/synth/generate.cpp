@@ -152,23 +152,84 @@ SynthSummary generate_train(const SynthParams& params, const SynthProgress& prog
   return {total, class_names(models), params.out_dir};
 }
 
+/// Drops the poses of objects with fewer than min_pixels label pixels.
+void drop_hidden(SynthFrame& f, int min_pixels) {
+  std::vector<int> count(65536, 0);
+  for (const std::uint16_t c : f.label.data) ++count[c];
+  std::vector<ObjectPose> kept;
+  for (const auto& p : f.poses) {
+    if (count[static_cast<std::size_t>(p.class_id) & 0xffff] >= min_pixels) kept.push_back(p);
+  }
+  f.poses = std::move(kept);
+}
+
+std::string office_json(const SynthParams& params, const Scene& scene) {
+  using nlohmann::json;
+  const OfficeParams& o = params.office;
+  json j;
+  j["generator"] = "objrecon synth";
+  j["layout"] = to_string(params.layout);
+  j["seed"] = o.seed;
+  j["frames"] = o.frames;
+  j["desk_objects"] = {o.desk_objects_min, o.desk_objects_max};
+  j["shelf_objects"] = {o.shelf_objects_min, o.shelf_objects_max};
+  j["floor_objects"] = {o.floor_objects_min, o.floor_objects_max};
+  j["builtin_share"] = o.builtin_share;
+  j["distance_m"] = {o.distance_min_m, o.distance_max_m};
+  j["elevation_deg"] = {o.elevation_min_deg, o.elevation_max_deg};
+  j["min_visible_pixels"] = params.office_min_visible_pixels;
+  j["models_textured_dir"] = o.models_dir.string();
+  j["sensor"] = to_string(params.sensor.kind);
+  j["factor_depth"] = kFactorDepth;
+  j["class_names"] = scene.class_names();
+  j["intrinsics"] = {{"fx", o.K.fx}, {"fy", o.K.fy}, {"cx", o.K.cx}, {"cy", o.K.cy},
+                     {"width", o.width}, {"height", o.height}};
+  return j.dump(2) + "\n";
+}
+
+SynthSummary generate_office(const SynthParams& params, const SynthProgress& progress) {
+  const std::vector<TexturedModel> models = load_textured_models(params.office.models_dir, params.threads);
+  const Scene scene = build_office_scene(models, params.office);
+  prepare(params.out_dir);
+  io::write_text_atomic(params.out_dir / "synth.json", office_json(params, scene));
+  write_models(params.out_dir, scene);
+  const std::size_t total = scene.T_cam_world.size();
+  for_each_frame(total, params.threads, progress, [&](std::size_t i) {
+    SynthFrame f = render_frame(scene, i, params.sensor, mix_seed(params.office.seed, i));
+    drop_hidden(f, params.office_min_visible_pixels);
+    write_frame(params.out_dir, frame_id(i), f);
+  });
+  return {total, scene.class_names(), params.out_dir};
+}
+
 }  // namespace
 
 Layout parse_layout(const std::string& s) {
   if (s == "tabletop") return Layout::Tabletop;
   if (s == "ycb-train") return Layout::YcbTrain;
-  throw std::invalid_argument("unknown layout '" + s + "' (expected tabletop or ycb-train)");
+  if (s == "office") return Layout::Office;
+  throw std::invalid_argument("unknown layout '" + s + "' (expected tabletop, ycb-train or office)");
 }
 
-std::string to_string(Layout l) { return l == Layout::Tabletop ? "tabletop" : "ycb-train"; }
+std::string to_string(Layout l) {
+  switch (l) {
+    case Layout::Tabletop: return "tabletop";
+    case Layout::YcbTrain: return "ycb-train";
+    case Layout::Office: return "office";
+  }
+  return "tabletop";
+}
 
 void SynthParams::validate() const {
   if (out_dir.empty()) throw std::invalid_argument("SynthParams: out_dir is empty");
   if (threads < 1) throw std::invalid_argument("SynthParams: threads must be >= 1");
   if (layout == Layout::Tabletop) {
     scene.validate();
-  } else {
+  } else if (layout == Layout::YcbTrain) {
     train.validate();
+  } else {
+    office.validate();
+    if (office_min_visible_pixels < 0) throw std::invalid_argument("SynthParams: office_min_visible_pixels must be >= 0");
   }
   sensor.validate();
 }
@@ -218,6 +279,7 @@ std::string synth_json(const SynthParams& params, const Scene& scene) {
 SynthSummary generate(const SynthParams& params, const SynthProgress& progress) {
   params.validate();
   if (params.layout == Layout::YcbTrain) return generate_train(params, progress);
+  if (params.layout == Layout::Office) return generate_office(params, progress);
   const Scene scene = build_scene(params.scene);
   prepare(params.out_dir);
   // First, so that an interrupted run leaves a folder that the next run may reuse.

@@ -230,10 +230,11 @@ void Renderer::set_scene(const VizScene& scene) {
   gl_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex3d)), v.data(), GL_STATIC_DRAW);
 
   if (!scene.image.empty()) {
+    const ColorImage shown = masks_over_image(scene);  // the image-space masks beside the 3D view
     gl_.BindTexture(GL_TEXTURE_2D, tex_);
     gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, scene.image.width, scene.image.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
-                   scene.image.data.data());
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, shown.width, shown.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+                   shown.data.data());
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);

@@ -1,5 +1,6 @@
 #include "objrecon/viz/scene.hpp"
 
+#include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -8,6 +9,8 @@
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/image_io.hpp"
+#include "objrecon/viz/renderer.hpp"
 
 namespace objrecon::viz {
 
@@ -32,6 +35,38 @@ Eigen::Vector3f centroid_of(const std::vector<ObjectPoint>& pts) {
   return (s / static_cast<double>(pts.size())).cast<float>();
 }
 
+float point_size_for(const VizScene& scene, float fallback) {
+  if (!(scene.intrinsics.fx > 0)) return fallback;
+  std::vector<float> z;
+  for (const auto& o : scene.objects)
+    for (const auto& p : o.kept) z.push_back(p.p.z());
+  if (z.empty()) return fallback;
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  return 2.6f * z[z.size() / 2] / static_cast<float>(scene.intrinsics.fx);
+}
+
+ColorImage masks_over_image(const VizScene& scene) {
+  ColorImage out = scene.image;
+  const LabelImage& m = scene.masks;
+  if (!m.same_size(out.width, out.height)) return out;
+  for (int v = 0; v < m.height; ++v) {
+    for (int u = 0; u < m.width; ++u) {
+      const std::uint16_t id = m.at(u, v);
+      if (id == 0) continue;
+      const bool edge = u == 0 || v == 0 || u + 1 == m.width || v + 1 == m.height || m.at(u - 1, v) != id ||
+                        m.at(u + 1, v) != id || m.at(u, v - 1) != id || m.at(u, v + 1) != id;
+      const Rgb8 c = instance_color(id);
+      Rgb8& px = out.at(u, v);
+      const float a = edge ? 1.0f : 0.5f;
+      auto mix = [a](std::uint8_t x, std::uint8_t y) {
+        return static_cast<std::uint8_t>(std::lround((1.0f - a) * static_cast<float>(x) + a * static_cast<float>(y)));
+      };
+      px = {mix(px.r, c.r), mix(px.g, c.g), mix(px.b, c.b)};
+    }
+  }
+  return out;
+}
+
 VizScene scene_from_reconstruction(const Frame& frame, const FrameReconstruction& rec, int raw_stride) {
   if (raw_stride < 1) throw std::invalid_argument("scene_from_reconstruction: raw_stride must be >= 1");
   VizScene s;
@@ -51,6 +86,7 @@ VizScene scene_from_reconstruction(const Frame& frame, const FrameReconstruction
     s.objects.push_back(std::move(v));
   }
   const auto& L = rec.instances;
+  s.masks = L;
   if (L.same_size(frame.depth) && frame.color.same_size(frame.depth)) {
     for (int v = 0; v < L.height; v += raw_stride) {
       for (int u = 0; u < L.width; u += raw_stride) {
@@ -114,6 +150,9 @@ VizScene load_recon_frame(const std::filesystem::path& dir, const Frame& frame) 
     s.objects[it->second].kept.push_back(p);
   }
   for (auto& o : s.objects) o.centroid = centroid_of(o.kept);
+  const auto masks = dir / (frame.id + "-instances.png");
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(masks, ec)) s.masks = io::read_label_png16(masks);
   return s;
 }
 

@@ -194,6 +194,7 @@ ViewerStats run_viewer(LatestMailbox<ViewerFrame>& mailbox, PlaybackControl& con
       const Layout lay = layout_for(current.scene.image.width, current.scene.image.height, st.draw.show_image, std::max(fw, 2), std::max(fh, 1));
       st.draw.camera = camera_for(st.view, current.scene,
                                   static_cast<float>(lay.view_w) / static_cast<float>(std::max(fh, 1)));
+      st.draw.point_size_m = point_size_for(current.scene, st.draw.point_size_m);
       st.reset_camera = false;
     }
     if (st.export_now && st.have_scene) {

@@ -4,3 +4,4 @@ objrecon_add_test(test_segment_plane SOURCES test_plane.cpp LIBS objrecon::segme
 objrecon_add_test(test_segment_geometric SOURCES test_geometric.cpp LIBS objrecon::segment)
 objrecon_add_test(test_segment_geometric_ycbv SOURCES test_geometric_ycbv.cpp
                   LIBS objrecon::segment objrecon::io objrecon::eval)
+objrecon_add_test(test_segment_supports SOURCES test_supports.cpp LIBS objrecon::segment)

@@ -13,3 +13,4 @@ objrecon_add_test(test_synth_cli SOURCES test_synth_cli.cpp ${PROJECT_SOURCE_DIR
 target_include_directories(test_synth_cli PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 objrecon_add_test(test_synth_textured SOURCES test_synth_textured.cpp LIBS objrecon::synth)
 objrecon_add_test(test_synth_train SOURCES test_synth_train.cpp LIBS objrecon::synth objrecon::io)
+objrecon_add_test(test_synth_office SOURCES test_synth_office.cpp LIBS objrecon::synth objrecon::segment)

@@ -87,6 +87,9 @@ struct Frame {
   Intrinsics intrinsics;
   std::optional<LabelImage> gt_label;  ///< Class id per pixel, when the source has one.
   std::vector<ObjectPose> gt_poses;    ///< Object poses, when the source has them.
+  /// Direction of gravity in the camera frame (unit, pointing down), when the source has an
+  /// IMU / accelerometer; the geometric segmenter then skips estimating it from the planes.
+  std::optional<Eigen::Vector3d> gravity;
   std::string source;                  ///< Path of the colour file, for messages.
 };
 

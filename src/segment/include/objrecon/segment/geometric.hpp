@@ -1,9 +1,9 @@
-// Model-free instance segmentation of objects on a supporting plane (the default segmenter),
-// on a 2x downsampled grid: organised cloud -> RANSAC support plane and a local table model ->
-// table removal (on or below it) -> watershed regions on a boundary strength (concave creases,
+// Model-free instance segmentation of objects on supports (the default segmenter), on a 2x
+// downsampled grid: organised cloud -> RANSAC planes, gravity, horizontal supports (floor, desk
+// tops, shelves; supports.hpp), walls, and a local table model -> support and wall removal -> watershed regions on a boundary strength (concave creases,
 // grazing / flying-pixel cells, colour edges; depth jumps always cut) -> agglomerative merging
-// of weak borders, small regions into their neighbours -> support filter (inside the table's
-// hull, standing on it, size) -> container insides joined to their outsides -> depth dropouts
+// of weak borders, small regions into their neighbours -> support filter (inside the hull of the
+// support beneath, standing on it, size; furniture and large planar segments out) -> container insides joined to their outsides -> depth dropouts
 // claimed by colour -> hole filling -> full-resolution masks with per-pixel border refinement.
 #pragma once
 
@@ -15,12 +15,16 @@
 #include "objrecon/segment/organized_cloud.hpp"
 #include "objrecon/segment/plane.hpp"
 #include "objrecon/segment/segmenter.hpp"
+#include "objrecon/segment/supports.hpp"
 
 namespace objrecon::segment {
 
 struct GeometricParams {
   CloudParams cloud;  ///< Grid step (default 2 px), depth-jump threshold (0.02 m at 1 m, ~z^2).
   PlaneParams plane;  ///< Support plane RANSAC (fixed seed).
+  /// Gravity, horizontal supports (floor, desk tops, shelf boards) and walls. Every support is
+  /// a table below; each cell is measured from the support beneath it.
+  SupportParams supports;
   /// Cells within table_tol_abs + table_tol_quad * z^2 (metres) of the local table, or below it,
   /// are table. The local table is the plane plus the mean offset of the plane inliers in a
   /// window of table_window x table_window cells (follows a warped board or sensor warp).
@@ -78,6 +82,38 @@ struct GeometricParams {
   double hull_margin = 0.02;
   std::size_t min_pixels = 300;  ///< Smaller components are dropped (full-resolution pixels).
 
+  // Furniture and background (rooms with several supports). A component is left out when
+  /// (spans supports) its top comes within span_tol (metres) of a higher support whose hull holds
+  /// at least half of its top cells: a chair column under its seat, a desk leg or panel;
+  double span_tol = 0.15;
+  double span_margin = 0.05;  ///< Hull margin of that test (metres): an edge just below the top.
+  /// (thin and tall) it is taller than thin_min_height (metres) and thin_ratio times taller than
+  /// its widest horizontal extent: a chair or table leg;
+  double thin_min_height = 0.25;
+  double thin_ratio = 6.0;
+  /// (a bar) held more than bar_min_lift above its support (or on the floor, the lowest of
+  /// several supports), lower than bar_max_height, narrower
+  /// than bar_max_width and longer than bar_min_length (metres, principal axes of its
+  /// footprint): the spoke of a chair base on its castors;
+  double bar_min_lift = 0.025;
+  double bar_max_height = 0.15;
+  double bar_max_width = 0.08;
+  double bar_min_length = 0.12;
+  /// (large) its visible surface exceeds max_area (m^2): a backrest, a cabinet side;
+  double max_area = 0.12;
+  /// (sparse) longer than sparse_min_length (metres) across its footprint, with less surface
+  /// than sparse_fill times the footprint's length x width: a chair's star base and column;
+  double sparse_min_length = 0.3;
+  double sparse_fill = 0.4;
+  /// (planar) its cells lie on one plane within planar_rms (metres, RMS) and it covers more than
+  /// planar_area (m^2) or is longer than planar_length (metres): a board, a panel, a desk edge.
+  double planar_rms = 0.005;
+  double planar_area = 0.06;
+  double planar_length = 0.35;
+  /// (a strip) narrower than strip_width (metres, second principal axis) and longer than
+  /// planar_length, planar or not: the front edge of a desk top or a shelf board.
+  double strip_width = 0.06;
+
   int threads = 1;  ///< Worker threads (>= 1).
 
   /// Throws std::invalid_argument naming the bad field (also validates cloud and plane).
@@ -87,7 +123,8 @@ struct GeometricParams {
 /// What segment() found besides the instances, for debugging and tests.
 struct GeometricResult {
   std::vector<Instance> instances;  ///< Decreasing score.
-  PlaneFit plane;                   ///< On the grid of `cloud`.
+  PlaneFit plane;                   ///< The largest RANSAC plane, on the grid of `cloud`.
+  Supports supports;                ///< Gravity, supports and walls.
   OrganizedCloud cloud;
   std::vector<std::uint8_t> cell_class;  ///< Per cell: 0 no depth, 1 plane, 2 object.
   std::vector<float> cell_strength;      ///< Per cell: boundary strength B (0 off objects).

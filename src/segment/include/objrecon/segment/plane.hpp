@@ -59,5 +59,14 @@ struct PlaneFit {
 /// The plane with the most inliers (cells within plane_tolerance whose normals agree).
 /// found = false when fewer than min_inlier_fraction of the cells with normals support any plane.
 [[nodiscard]] PlaneFit fit_support_plane(const OrganizedCloud& cloud, const PlaneParams& params);
+/// The same among the cells with exclude[i] == 0 (min_inlier_fraction of those cells); for
+/// extracting planes one after another.
+[[nodiscard]] PlaneFit fit_support_plane(const OrganizedCloud& cloud, const PlaneParams& params,
+                                         const std::vector<std::uint8_t>& exclude);
+
+/// Convex hull of the inlier cells of a plane in its (e1, e2) frame, counter-clockwise: the
+/// leftmost and rightmost inlier of each grid row carry it (points on a plane map to the image
+/// by a homography, which keeps convex hulls).
+[[nodiscard]] std::vector<Eigen::Vector2d> inlier_hull(const OrganizedCloud& cloud, const PlaneFit& fit);
 
 }  // namespace objrecon::segment

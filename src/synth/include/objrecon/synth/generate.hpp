@@ -9,15 +9,17 @@
 #include <vector>
 
 #include "objrecon/synth/frame.hpp"
+#include "objrecon/synth/office.hpp"
 #include "objrecon/synth/scene.hpp"
 #include "objrecon/synth/ycb_train.hpp"
 
 namespace objrecon::synth {
 
 /// Tabletop: one scene (SceneParams), a camera path over it. YcbTrain: every frame (or every
-/// frames_per_layout frames) a new scene of textured YCB models (TrainLayoutParams).
-enum class Layout { Tabletop, YcbTrain };
-[[nodiscard]] Layout parse_layout(const std::string& s);  ///< "tabletop|ycb-train"; throws.
+/// frames_per_layout frames) a new scene of textured YCB models (TrainLayoutParams). Office: a
+/// room with desk, shelf, chair and objects on all three supports (OfficeParams).
+enum class Layout { Tabletop, YcbTrain, Office };
+[[nodiscard]] Layout parse_layout(const std::string& s);  ///< "tabletop|ycb-train|office"; throws.
 [[nodiscard]] std::string to_string(Layout l);
 
 struct SynthParams {
@@ -25,6 +27,10 @@ struct SynthParams {
   Layout layout = Layout::Tabletop;
   SceneParams scene;              ///< Tabletop layout.
   TrainLayoutParams train;        ///< YcbTrain layout.
+  OfficeParams office;            ///< Office layout.
+  /// Office layout: objects with fewer visible pixels in a frame are left out of its poses
+  /// (meta.mat), so that an object hidden behind furniture is not a GT object of that frame.
+  int office_min_visible_pixels = 150;
   SensorParams sensor;
   int threads = 1;                ///< Frames rendered at once, >= 1. Output does not depend on it.
   void validate() const;          ///< Throws std::invalid_argument.

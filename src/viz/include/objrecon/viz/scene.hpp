@@ -28,6 +28,7 @@ struct VizScene {
   ColorImage image;           ///< Input colour image (may be empty).
   Intrinsics intrinsics;      ///< Of `image`; fx = 0 when unknown.
   std::vector<VizObject> objects;
+  LabelImage masks;           ///< Instance id per pixel of `image` (0 = none; may be empty).
   /// Overlay lines, e.g. {"vjtr", 3.2} in milliseconds, in display order.
   std::vector<std::pair<std::string, double>> timings_ms;
   [[nodiscard]] std::size_t point_count() const;
@@ -36,13 +37,22 @@ struct VizScene {
 /// Centroid of a point set (zero for an empty one).
 [[nodiscard]] Eigen::Vector3f centroid_of(const std::vector<ObjectPoint>& pts);
 
+/// Splat edge (metres) that closes the surfaces of the kept points: 2.6 pixel footprints at their
+/// median depth (the stride lattice leaves about 2.2 px between points); `fallback` without
+/// intrinsics or points.
+[[nodiscard]] float point_size_for(const VizScene& scene, float fallback = 0.005f);
+
+/// The input image with every instance mask of `scene.masks` tinted in its instance colour and
+/// outlined; the image itself when there are no masks of its size.
+[[nodiscard]] ColorImage masks_over_image(const VizScene& scene);
+
 /// Builds a scene from a live reconstruction. Raw points are the mask pixels with valid depth,
 /// every `raw_stride`-th pixel in each direction (>= 1; throws std::invalid_argument).
 [[nodiscard]] VizScene scene_from_reconstruction(const Frame& frame, const FrameReconstruction& rec,
                                                  int raw_stride = 2);
 
 /// Loads one frame of an `objrecon run` output folder: DIR/FID.ply (points, split by instance)
-/// and DIR/FID.json (class names, stage_ms). Raw and dropped points are not stored there, so
+/// and DIR/FID.json (class names, stage_ms), and DIR/FID-instances.png (the masks) when present. Raw and dropped points are not stored there, so
 /// those layers stay empty. Throws io::IoError naming the file.
 [[nodiscard]] VizScene load_recon_frame(const std::filesystem::path& dir, const Frame& frame);
 

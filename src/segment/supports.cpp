@@ -1,0 +1,261 @@
+#include "objrecon/segment/supports.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace objrecon::segment {
+
+void SupportParams::validate() const {
+  auto bad = [](const char* what) { throw std::invalid_argument(std::string("SupportParams: ") + what); };
+  if (max_planes < 1 || max_planes > 16) bad("max_planes must be in 1..16");
+  if (!(min_plane_fraction >= 0.0 && min_plane_fraction <= 1.0)) bad("min_plane_fraction must be in [0, 1]");
+  if (!(parallel_deg > 0.0 && parallel_deg < 45.0)) bad("parallel_deg must be in (0, 45)");
+  if (!(up_max_y >= -1.0 && up_max_y <= 1.0)) bad("up_max_y must be in [-1, 1]");
+  if (!(height_bin > 0.0 && height_bin <= 0.1)) bad("height_bin must be in (0, 0.1] m");
+  if (!(min_support_area > 0.0)) bad("min_support_area must be > 0");
+  if (!(min_support_gap > 0.0)) bad("min_support_gap must be > 0");
+  if (!(min_wall_area > 0.0)) bad("min_wall_area must be > 0");
+}
+
+double cell_area(const OrganizedCloud& c, std::size_t i, double cell_angle) {
+  const Eigen::Vector3d x = c.points[i].cast<double>();
+  const double side = x.z() * cell_angle;
+  const double cosine = c.has_normal(i) ? std::abs(c.normals[i].cast<double>().dot(x.normalized())) : 1.0;
+  return side * side / std::max(0.2, cosine);
+}
+
+std::optional<Eigen::Vector3d> estimate_up(const std::vector<PlaneFit>& planes, const SupportParams& p) {
+  const double cos_par = std::cos(p.parallel_deg * M_PI / 180.0);
+  double best_score = -1.0;
+  std::optional<Eigen::Vector3d> best;
+  for (const PlaneFit& a : planes) {
+    if (!a.found) continue;
+    double score = 0.0;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const PlaneFit& b : planes) {
+      if (!b.found) continue;
+      const double cs = a.plane.n.dot(b.plane.n);
+      if (std::abs(cs) < cos_par) continue;
+      score += static_cast<double>(b.inlier_count);
+      sum += static_cast<double>(b.inlier_count) * (cs < 0 ? -b.plane.n : b.plane.n);
+    }
+    if (a.plane.n.y() > p.up_max_y) score *= 0.25;
+    if (score > best_score) {
+      best_score = score;
+      best = sum.normalized();
+    }
+  }
+  return best;
+}
+
+namespace {
+
+// Plane n = up at height h with the given inliers: origin, axes, RMS and hull.
+void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Support& s) {
+  s.height = h;
+  s.fit.plane.n = up;
+  s.fit.plane.d = -h;  // The camera above the support: d > 0 when h < 0.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double ss = 0.0;
+  s.fit.inlier_count = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!s.fit.inliers[i]) continue;
+    const Eigen::Vector3d x = c.points[i].cast<double>();
+    mean += x;
+    ss += s.fit.plane.distance(x) * s.fit.plane.distance(x);
+    ++s.fit.inlier_count;
+  }
+  s.fit.found = s.fit.inlier_count >= 3;
+  if (!s.fit.found) return;
+  const double m = static_cast<double>(s.fit.inlier_count);
+  mean /= m;
+  s.fit.rms = std::sqrt(ss / m);
+  s.fit.origin = mean - s.fit.plane.distance(mean) * up;
+  const Eigen::Vector3d ref = std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  s.fit.e1 = up.cross(ref).normalized();
+  s.fit.e2 = up.cross(s.fit.e1);
+  s.fit.hull = inlier_hull(c, s.fit);
+}
+
+// The up-facing cells within the plane tolerance of height h0 (refined once to their mean),
+// split into 8-connected patches (a desk and a chair seat at one height are two supports); the
+// patches of at least min_area m^2.
+std::vector<Support> supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen::Vector3d& up,
+                                 double h0, double min_area, const std::vector<std::uint8_t>& candidate,
+                                 const std::vector<double>& area) {
+  std::vector<std::uint8_t> in(c.size(), 0);
+  double h = h0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double sw = 0.0, sh = 0.0;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      in[i] = 0;
+      if (!candidate[i]) continue;
+      const double hi = up.dot(c.points[i].cast<double>());
+      if (std::abs(hi - h) > plane_tolerance(plane, c.points[i].z())) continue;
+      in[i] = 1;
+      sw += area[i];
+      sh += area[i] * hi;
+    }
+    if (sw > 0.0) h = sh / sw;
+  }
+  std::vector<Support> out;
+  std::vector<int> patch(c.size(), -1);
+  std::vector<std::size_t> stack;
+  for (std::size_t seed = 0; seed < c.size(); ++seed) {
+    if (!in[seed] || patch[seed] >= 0) continue;
+    Support s;
+    s.fit.inliers.assign(c.size(), 0);
+    patch[seed] = 0;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      s.fit.inliers[i] = 1;
+      s.area += area[i];
+      const int u = static_cast<int>(i % static_cast<std::size_t>(c.width)), v = static_cast<int>(i / static_cast<std::size_t>(c.width));
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
+          const std::size_t j = c.index(uu, vv);
+          if (!in[j] || patch[j] >= 0) continue;
+          patch[j] = 0;
+          stack.push_back(j);
+        }
+      }
+    }
+    if (s.area < min_area) continue;
+    finish(c, up, h, s);
+    if (s.fit.found) out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace
+
+Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
+                       const PlaneFit& primary, double cell_angle, const std::optional<Eigen::Vector3d>& gravity) {
+  p.validate();
+  Supports out;
+  // Planes one after another, for gravity and walls.
+  std::vector<PlaneFit> planes;
+  std::size_t with_normals = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) with_normals += c.valid(i) && c.has_normal(i);
+  if (primary.found) {
+    planes.push_back(primary);
+    std::vector<std::uint8_t> exclude = primary.inliers;
+    for (int k = 1; k < p.max_planes; ++k) {
+      std::size_t left = 0;
+      for (std::size_t i = 0; i < c.size(); ++i) left += !exclude[i] && c.valid(i) && c.has_normal(i);
+      if (left < 3) break;
+      PlaneParams q = plane;
+      q.seed = plane.seed + static_cast<std::uint32_t>(k);
+      q.min_inlier_fraction = std::min(1.0, p.min_plane_fraction * static_cast<double>(with_normals) / static_cast<double>(left));
+      PlaneFit f = fit_support_plane(c, q, exclude);
+      if (!f.found) break;
+      for (std::size_t i = 0; i < c.size(); ++i) exclude[i] |= f.inliers[i];
+      planes.push_back(std::move(f));
+    }
+  }
+  std::optional<Eigen::Vector3d> up;
+  if (gravity && gravity->norm() > 0.0) {
+    up = -gravity->normalized();
+    out.from_imu = true;
+  } else {
+    up = estimate_up(planes, p);
+  }
+  if (!up) return out;
+  out.up = *up;
+  const double cos_par = std::cos(p.parallel_deg * M_PI / 180.0);
+  const auto cos_normal = std::cos(plane.normal_tol_deg * M_PI / 180.0);
+
+  // Height histogram of the up-facing cells, by area.
+  std::vector<std::uint8_t> candidate(c.size(), 0);
+  std::vector<double> area(c.size(), 0.0), height(c.size(), 0.0);
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!c.valid(i) || !c.has_normal(i) || c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
+    candidate[i] = 1;
+    area[i] = cell_area(c, i, cell_angle);
+    height[i] = out.up.dot(c.points[i].cast<double>());
+    lo = std::min(lo, height[i]);
+    hi = std::max(hi, height[i]);
+  }
+  if (lo > hi) return out;
+  const auto bins = static_cast<std::size_t>((hi - lo) / p.height_bin) + 1;
+  std::vector<double> hist(bins + 2, 0.0), smooth(bins + 2, 0.0);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (candidate[i]) hist[1 + static_cast<std::size_t>((height[i] - lo) / p.height_bin)] += area[i];
+  }
+  for (std::size_t b = 1; b <= bins; ++b) smooth[b] = 0.25 * hist[b - 1] + 0.5 * hist[b] + 0.25 * hist[b + 1];
+  std::vector<std::size_t> order;
+  for (std::size_t b = 1; b <= bins; ++b) {
+    if (smooth[b] >= smooth[b - 1] && smooth[b] >= smooth[b + 1] && smooth[b] > 0.0) order.push_back(b);
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return smooth[a] > smooth[b]; });
+  // The primary plane is a support when it faces up (the camera above it).
+  const bool primary_flat = primary.found && primary.plane.n.dot(out.up) >= cos_par;
+  const double primary_h = -primary.plane.d;
+  bool primary_used = false;
+  std::vector<double> heights;  // of the supports found so far
+  for (const std::size_t b : order) {
+    if (smooth[b] < 0.1 * p.min_support_area) break;
+    const double h0 = lo + (static_cast<double>(b) - 0.5) * p.height_bin;
+    bool near = false;
+    for (const double t : heights) near = near || std::abs(t - h0) < p.min_support_gap;
+    if (near) continue;
+    std::vector<Support> found = supports_at(c, plane, out.up, h0, p.min_support_area, candidate, area);
+    if (found.empty()) continue;
+    const double h = found.front().height;
+    near = false;
+    for (const double t : heights) near = near || std::abs(h - t) < p.min_support_gap;
+    if (near) continue;
+    heights.push_back(h);
+    if (primary_flat && !primary_used && std::abs(h - primary_h) < p.min_support_gap) {
+      // The largest plane as fitted, one support (its own normal, inliers and hull).
+      Support s;
+      s.fit = primary;
+      s.height = primary_h;
+      s.primary = primary_used = true;
+      for (std::size_t i = 0; i < c.size(); ++i) s.area += primary.inliers[i] ? area[i] : 0.0;
+      out.supports.push_back(std::move(s));
+      continue;
+    }
+    for (auto& s : found) out.supports.push_back(std::move(s));
+  }
+  if (primary_flat && !primary_used) {  // the primary plane is a support even where the histogram missed it
+    Support s;
+    s.fit = primary;
+    s.height = primary_h;
+    s.primary = true;
+    for (std::size_t i = 0; i < c.size(); ++i) s.area += primary.inliers[i] ? cell_area(c, i, cell_angle) : 0.0;
+    const auto near = [&](const Support& t) { return !t.primary && std::abs(t.height - primary_h) < p.min_support_gap; };
+    out.supports.erase(std::remove_if(out.supports.begin(), out.supports.end(),
+                                      near),
+                       out.supports.end());
+    out.supports.push_back(std::move(s));
+  }
+  std::sort(out.supports.begin(), out.supports.end(), [](const Support& a, const Support& b) { return a.height < b.height; });
+  out.found = !out.supports.empty();
+  out.reference = 0;
+  for (std::size_t k = 0; k < out.supports.size(); ++k) {
+    if (out.supports[k].primary) {
+      out.reference = k;
+      break;
+    }
+    if (out.supports[k].area > out.supports[out.reference].area) out.reference = k;
+  }
+  // Walls: the large planes perpendicular to up.
+  const double sin_par = std::sin(p.parallel_deg * M_PI / 180.0);
+  for (const PlaneFit& f : planes) {
+    if (std::abs(f.plane.n.dot(out.up)) > sin_par) continue;
+    double a = 0.0;
+    for (std::size_t i = 0; i < c.size(); ++i) a += f.inliers[i] ? cell_area(c, i, cell_angle) : 0.0;
+    if (a >= p.min_wall_area) out.walls.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace objrecon::segment

@@ -1,0 +1,147 @@
+// Gravity, supports and furniture rejection on ray-cast rooms with exact geometry: a table top
+// at z = 0 over a floor at z = floor_z (both horizontal), boxes for objects and furniture.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "objrecon/segment/geometric.hpp"
+#include "objrecon/segment/supports.hpp"
+#include "segment/synthetic_scene.hpp"
+
+namespace {
+
+using namespace objrecon;
+using namespace objrecon::segment;
+using objrecon::testing::render;
+using objrecon::testing::SynthBox;
+using objrecon::testing::SynthScene;
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+/// A table (0.8 m square, top at z = 0) and the floor 0.72 m below, seen from 1.7 m away.
+SynthScene room() {
+  SynthScene s;
+  s.table_half = 0.4;
+  s.floor_z = -0.72;
+  s.eye = {0.15, -1.7, 0.75};
+  s.target = {0.0, -0.35, -0.3};
+  s.K = {525.0, 525.0, 319.5, 239.5, 0.0};
+  return s;
+}
+
+Supports supports_of(const Frame& f, const GeometricParams& p = {}) {
+  const OrganizedCloud c = make_organized_cloud(f, p.cloud);
+  const PlaneFit primary = fit_support_plane(c, p.plane);
+  return find_supports(c, p.plane, p.supports, primary, p.cloud.step / f.intrinsics.fx, f.gravity);
+}
+
+TEST(Supports, TwoHorizontalPlanesAtKnownHeightsAreBothFound) {
+  const SynthScene s = room();
+  const Supports sup = supports_of(render(s));
+  ASSERT_TRUE(sup.found);
+  ASSERT_EQ(sup.supports.size(), 2u);
+  Eigen::Vector3d n;
+  double d = 0;
+  s.table_plane(n, d);  // up in the camera frame; the table is at up . x = -d
+  EXPECT_LT(angle_deg(sup.up, n), 1.0);
+  EXPECT_FALSE(sup.from_imu);
+  for (const Support& k : sup.supports) EXPECT_LT(angle_deg(k.fit.plane.n, n), 1.5);
+  // Increasing height: the floor, then the table 0.72 m above it.
+  EXPECT_NEAR(sup.supports[1].height, -d, 0.01);
+  EXPECT_NEAR(sup.supports[1].height - sup.supports[0].height, 0.72, 0.015);
+  EXPECT_GT(sup.supports[0].area, 0.3);
+  EXPECT_TRUE(sup.walls.empty());
+}
+
+TEST(Supports, GravityFromTheImuReplacesTheEstimate) {
+  const SynthScene s = room();
+  Frame f = render(s);
+  Eigen::Vector3d n;
+  double d = 0;
+  s.table_plane(n, d);
+  // An IMU reading 3 degrees off the true vertical is taken as is.
+  const Eigen::Vector3d g = -(Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) * n);
+  f.gravity = g;
+  const Supports sup = supports_of(f);
+  EXPECT_TRUE(sup.from_imu);
+  EXPECT_LT(angle_deg(sup.up, -g), 1e-6);
+  EXPECT_NEAR(angle_deg(sup.up, n), 3.0, 1e-6);
+}
+
+TEST(Supports, EstimateUpPrefersTheParallelFamilyOverOneWall) {
+  // A wall of 600 inlier cells facing the camera, a floor (400) and a desk (300) parallel to
+  // each other: up is the floor's and desk's normal although the wall is the largest plane.
+  PlaneFit wall, floor, desk;
+  wall.found = floor.found = desk.found = true;
+  wall.plane.n = Eigen::Vector3d(0, 0.3, -1).normalized();
+  wall.inlier_count = 600;
+  floor.plane.n = Eigen::Vector3d(0, -0.8, -0.6).normalized();
+  floor.inlier_count = 400;
+  desk.plane.n = Eigen::Vector3d(0.01, -0.8, -0.6).normalized();
+  desk.inlier_count = 300;
+  const auto up = estimate_up({wall, floor, desk}, SupportParams{});
+  ASSERT_TRUE(up.has_value());
+  EXPECT_LT(angle_deg(*up, floor.plane.n), 1.0);
+  EXPECT_FALSE(estimate_up({}, SupportParams{}).has_value());
+}
+
+/// Ids (1-based box index) of the boxes that some instance covers with IoU >= 0.5.
+std::vector<int> found_boxes(const SynthScene& s, double* min_iou = nullptr) {
+  std::vector<int> ids;
+  const Frame f = render(s, &ids);
+  const auto inst = GeometricSegmenter().segment(f);
+  std::vector<int> found;
+  if (min_iou) *min_iou = 1.0;
+  for (std::size_t k = 0; k < s.boxes.size(); ++k) {
+    double best = 0.0;
+    for (const auto& in : inst) best = std::max(best, objrecon::testing::iou(in.mask, ids, static_cast<int>(k) + 1));
+    if (best >= 0.5) {
+      found.push_back(static_cast<int>(k) + 1);
+      if (min_iou) *min_iou = std::min(*min_iou, best);
+    }
+  }
+  return found;
+}
+
+TEST(Supports, ObjectsOnTheTableAndTheFloorAreFoundFurnitureIsNot) {
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{-0.15, -0.2, 0.0}, {-0.05, -0.1, 0.12}, {200, 60, 50}},          // 1: on the table
+      {{0.1, -0.25, 0.0}, {0.18, -0.17, 0.08}, {50, 90, 200}},            // 2: on the table
+      {{0.2, -0.75, fz}, {0.4, -0.6, fz + 0.22}, {220, 200, 40}},          // 3: on the floor
+      {{-0.45, -0.62, fz}, {-0.41, -0.58, -0.02}, {90, 90, 90}},          // 4: thin tall post
+      {{-0.3, -0.95, fz + 0.42}, {0.05, -0.65, fz + 0.47}, {140, 40, 60}},  // 5: chair seat
+      {{-0.15, -0.82, fz}, {-0.1, -0.77, fz + 0.42}, {30, 30, 30}},       // 6: its column
+      {{-0.35, -0.82, fz}, {0.1, -0.77, fz + 0.04}, {30, 30, 30}},        // 7: its base
+  };
+  double min_iou = 0.0;
+  const std::vector<int> found = found_boxes(s, &min_iou);
+  EXPECT_EQ(found, (std::vector<int>{1, 2, 3}));
+  EXPECT_GT(min_iou, 0.8);
+}
+
+TEST(Supports, SingleTableSceneKeepsOneSupport) {
+  SynthScene s;  // the tabletop scene of the other segment tests: a table filling the view
+  s.boxes = {{{-0.05, -0.05, 0.0}, {0.05, 0.05, 0.1}, {200, 60, 50}}};
+  const Supports sup = supports_of(render(s));
+  ASSERT_TRUE(sup.found);
+  EXPECT_TRUE(sup.supports[sup.reference].primary);
+  double min_iou = 0.0;
+  EXPECT_EQ(found_boxes(s, &min_iou), (std::vector<int>{1}));
+  EXPECT_GT(min_iou, 0.85);
+}
+
+TEST(Supports, ParamsAreValidated) {
+  SupportParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.min_support_area = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  GeometricParams g;
+  g.thin_ratio = 0.5;
+  EXPECT_THROW(GeometricSegmenter{g}, std::invalid_argument);
+}
+
+}  // namespace
