@@ -61,7 +61,7 @@ Item builtin_item(int index, bool big, Rng& rng) {
   static const ShapeKind kinds[5] = {ShapeKind::Box, ShapeKind::Bottle, ShapeKind::Barrel, ShapeKind::Can,
                                      ShapeKind::Bowl};
   const ShapeKind kind = kinds[rng.uniform_int(0, big ? 2 : 4) == 1 && big ? 2 : rng.uniform_int(0, 4)];
-  const double s = big ? 2.2 : 1.0;
+  const double s = big ? 1.6 : 1.0;  // floor objects: tops under SupportParams::min_support_area
   const double w = s * rng.uniform(0.07, 0.15), d = s * rng.uniform(0.06, 0.12);
   double h = s * rng.uniform(0.06, 0.2);
   if (kind == ShapeKind::Bowl) h = std::clamp(0.45 * w, 0.05, 0.08);

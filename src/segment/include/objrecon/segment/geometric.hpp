@@ -104,7 +104,7 @@ struct GeometricParams {
   /// (sparse) longer than sparse_min_length (metres) across its footprint, with less surface
   /// than sparse_fill times the footprint's length x width: a chair's star base and column;
   double sparse_min_length = 0.3;
-  double sparse_fill = 0.4;
+  double sparse_fill = 0.8;
   /// (planar) its cells lie on one plane within planar_rms (metres, RMS) and it covers more than
   /// planar_area (m^2) or is longer than planar_length (metres): a board, a panel, a desk edge.
   double planar_rms = 0.005;

@@ -23,7 +23,7 @@ struct SupportParams {
   /// is unlikely (a camera rolled or looking up); its score is scaled by 0.25.
   double up_max_y = -0.15;
   double height_bin = 0.01;          ///< Height histogram bin (metres).
-  double min_support_area = 0.07;    ///< Smallest support: its up-facing cells' area (m^2).
+  double min_support_area = 0.05;    ///< Smallest support: its up-facing cells' area (m^2).
   double min_support_gap = 0.05;     ///< Supports closer in height than this are one (metres).
   double min_wall_area = 0.25;       ///< Vertical planes at least this large are walls (m^2).
   void validate() const;             ///< Throws std::invalid_argument naming the field.
