@@ -114,8 +114,8 @@ TEST(Supports, ObjectsOnTheTableAndTheFloorAreFoundFurnitureIsNot) {
       {{0.2, -0.75, fz}, {0.4, -0.6, fz + 0.22}, {220, 200, 40}},          // 3: on the floor
       {{-0.45, -0.62, fz}, {-0.41, -0.58, -0.02}, {90, 90, 90}},          // 4: thin tall post
       {{-0.3, -0.95, fz + 0.42}, {0.05, -0.65, fz + 0.47}, {140, 40, 60}},  // 5: chair seat
-      {{-0.15, -0.82, fz}, {-0.1, -0.77, fz + 0.42}, {30, 30, 30}},       // 6: its column
-      {{-0.35, -0.82, fz}, {0.1, -0.77, fz + 0.04}, {30, 30, 30}},        // 7: its base
+      {{-0.15, -0.95, fz}, {-0.1, -0.9, fz + 0.42}, {30, 30, 30}},        // 6: its column (front edge)
+      {{-0.35, -0.95, fz}, {0.1, -0.9, fz + 0.04}, {30, 30, 30}},         // 7: its base
   };
   double min_iou = 0.0;
   const std::vector<int> found = found_boxes(s, &min_iou);
