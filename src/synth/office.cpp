@@ -60,7 +60,8 @@ void add_wall(Scene& s, double sx, double sy, const Eigen::Vector3d& c, const Ei
 Item builtin_item(int index, bool big, Rng& rng) {
   static const ShapeKind kinds[5] = {ShapeKind::Box, ShapeKind::Bottle, ShapeKind::Barrel, ShapeKind::Can,
                                      ShapeKind::Bowl};
-  const ShapeKind kind = kinds[rng.uniform_int(0, big ? 2 : 4) == 1 && big ? 2 : rng.uniform_int(0, 4)];
+  const int first = rng.uniform_int(0, big ? 2 : 4);
+  const ShapeKind kind = kinds[big && first == 1 ? 2 : rng.uniform_int(0, 4)];  // the floor: more barrels (bins)
   const double s = big ? 1.6 : 1.0;  // floor objects: tops under SupportParams::min_support_area
   const double w = s * rng.uniform(0.07, 0.15), d = s * rng.uniform(0.06, 0.12);
   double h = s * rng.uniform(0.06, 0.2);

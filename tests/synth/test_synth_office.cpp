@@ -60,7 +60,9 @@ TEST(SynthOffice, EveryLabelledObjectStandsOnASupportAndFurnitureIsUnlabelled) {
     std::map<std::string, int> on;  // which support each object stands on
     for (std::size_t i = 0; i < labelled; ++i) {
       const Eigen::AlignedBox3d b = bounds(s.objects[i]);
-      if (i > 0) EXPECT_LT(s.objects[i - 1].class_name, s.objects[i].class_name);
+      if (i > 0) {
+        EXPECT_LT(s.objects[i - 1].class_name, s.objects[i].class_name);
+      }
       std::string where = b.min().z() > -1e-6 && b.min().z() < 1e-3 ? "floor" : "";
       for (const auto& t : tops) {
         const Eigen::Vector3d c = b.center();
