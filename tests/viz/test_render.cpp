@@ -22,6 +22,39 @@
 namespace objrecon::viz {
 namespace {
 
+TEST(VizScene, MasksAreTintedAndOutlinedOverTheImageOthersUntouched) {
+  VizScene s;
+  s.image = ColorImage(8, 8);
+  for (auto& p : s.image.data) p = {100, 100, 100};
+  s.masks = LabelImage(8, 8, 0);
+  for (int v = 2; v < 7; ++v)
+    for (int u = 2; u < 7; ++u) s.masks.at(u, v) = 3;
+  const ColorImage out = masks_over_image(s);
+  const Rgb8 c = instance_color(3);
+  EXPECT_EQ(out.at(0, 0), (Rgb8{100, 100, 100}));  // outside every mask
+  EXPECT_EQ(out.at(2, 2), c);                       // the outline: the instance colour
+  const Rgb8 in = out.at(4, 4);                     // inside: half and half
+  EXPECT_NEAR(in.r, (100 + c.r) / 2.0, 1.0);
+  EXPECT_NEAR(in.g, (100 + c.g) / 2.0, 1.0);
+  s.masks = LabelImage(4, 4, 3);  // masks of another size are ignored
+  EXPECT_EQ(masks_over_image(s).at(4, 4), (Rgb8{100, 100, 100}));
+}
+
+TEST(VizScene, PointSizeFollowsTheMedianDepthOfTheKeptPoints) {
+  VizScene s;
+  EXPECT_FLOAT_EQ(point_size_for(s, 0.007f), 0.007f);  // no intrinsics
+  s.intrinsics = {500.0, 500.0, 320.0, 240.0, 0.0};
+  EXPECT_FLOAT_EQ(point_size_for(s, 0.007f), 0.007f);  // no points
+  VizObject o;
+  for (const float z : {1.0f, 2.0f, 9.0f}) {
+    ObjectPoint p;
+    p.p = {0.0f, 0.0f, z};
+    o.kept.push_back(p);
+  }
+  s.objects.push_back(o);
+  EXPECT_NEAR(point_size_for(s), 2.6 * 2.0 / 500.0, 1e-6);  // the median depth, 2.6 pixels
+}
+
 const std::filesystem::path kGolden = std::filesystem::path(OBJRECON_VIZ_GOLDEN_DIR) / "cubes.png";
 
 VizObject cube(std::uint16_t id, const std::string& label, Eigen::Vector3f c, float half, Rgb8 col) {
