@@ -6,6 +6,7 @@ add_library(objrecon_segment
   geometric.cpp
   regions.cpp
   components.cpp
+  filter.cpp
   table.cpp
   supports.cpp
   furniture.cpp

@@ -1,4 +1,4 @@
-// Component filtering, cavity merging and hole filling (private steps, see grid_labels.hpp).
+// Cavity merging and hole filling (private steps, see grid_labels.hpp).
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -6,57 +6,6 @@
 #include "grid_labels.hpp"
 
 namespace objrecon::segment::detail {
-
-void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels) {
-  const auto nl = static_cast<std::size_t>(labels.count);
-  const std::size_t ns = table.count();
-  // The support of each component: the one beneath most of its cells.
-  std::vector<std::size_t> votes(nl * std::max<std::size_t>(ns, 1), 0), count(nl, 0), support(nl, 0);
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const int l = labels.id[i];
-    if (l < 0) continue;
-    ++count[static_cast<std::size_t>(l)];
-    if (table.found()) ++votes[static_cast<std::size_t>(l) * ns + static_cast<std::size_t>(table.support[i])];
-  }
-  for (std::size_t l = 0; l < nl && table.found(); ++l) {
-    for (std::size_t k = 1; k < ns; ++k) {
-      if (votes[l * ns + k] > votes[l * ns + support[l]]) support[l] = k;
-    }
-  }
-  std::vector<std::vector<float>> heights(nl);
-  std::vector<std::size_t> inside(nl, 0), sampled(nl, 0);
-  for (std::size_t i = 0; i < c.size() && table.found(); ++i) {
-    const int l = labels.id[i];
-    if (l < 0) continue;
-    const auto li = static_cast<std::size_t>(l);
-    heights[li].push_back(table.height_over(i, support[li], c.points[i]));
-    // The hull test on every third cell in both directions (sampled[li] counts them).
-    const std::size_t u = i % static_cast<std::size_t>(c.width), v = i / static_cast<std::size_t>(c.width);
-    if (u % 3 != 0 || v % 3 != 0) continue;
-    ++sampled[li];
-    const PlaneFit& f = table.fit_of(support[li]);
-    inside[li] += f.hull_depth(f.to_plane(c.points[i].cast<double>())) > -p.hull_margin;
-  }
-  const double cell_px = static_cast<double>(c.step) * c.step;
-  std::vector<char> keep(nl, 0);
-  for (std::size_t l = 0; l < nl; ++l) {
-    if (static_cast<double>(count[l]) * cell_px < static_cast<double>(p.min_pixels)) continue;
-    if (table.found()) {
-      if (static_cast<double>(inside[l]) < p.min_inside_fraction * static_cast<double>(sampled[l])) continue;
-      if (quantile(heights[l], 0.02) > p.max_base_height) continue;
-      if (quantile(heights[l], 0.98) > p.max_height) continue;
-    }
-    keep[l] = 1;
-  }
-  if (table.found()) {
-    const std::vector<char> out = furniture(c, table, p, labels, support, keep);
-    for (std::size_t l = 0; l < nl; ++l) keep[l] = keep[l] && !out[l];
-  }
-  for (int& x : labels.id) {
-    if (x >= 0 && !keep[static_cast<std::size_t>(x)]) x = -1;
-  }
-  compact(labels);
-}
 
 void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
                     const GeometricParams& p, GridLabels& labels) {

@@ -37,7 +37,11 @@ void GeometricParams::validate() const {
   if (!(max_height > 0.0)) bad("max_height must be > 0");
   if (!(min_inside_fraction >= 0.0 && min_inside_fraction <= 1.0)) bad("min_inside_fraction must be in [0, 1]");
   if (!(hull_margin >= 0.0)) bad("hull_margin must be >= 0");
+  if (!(occluded_support_reach >= 0.0)) bad("occluded_support_reach must be >= 0");
+  if (!(occluded_base_tol >= 0.0)) bad("occluded_base_tol must be >= 0");
   if (min_pixels < 1) bad("min_pixels must be >= 1");
+  if (!(min_pixels_depth > 0.0)) bad("min_pixels_depth must be > 0");
+  if (min_pixels_far < 1 || min_pixels_far > min_pixels) bad("min_pixels_far must be in 1..min_pixels");
   supports.validate();
   if (!(span_tol >= 0.0)) bad("span_tol must be >= 0");
   if (!(span_margin >= 0.0)) bad("span_margin must be >= 0");
@@ -51,6 +55,13 @@ void GeometricParams::validate() const {
   if (!(planar_area > 0.0)) bad("planar_area must be > 0");
   if (!(planar_length > 0.0)) bad("planar_length must be > 0");
   if (threads < 1) bad("threads must be >= 1");
+}
+
+double GeometricParams::min_pixels_at(double z) const {
+  const double n = static_cast<double>(min_pixels);
+  if (!(z > min_pixels_depth)) return n;
+  const double r = min_pixels_depth / z;
+  return std::max(static_cast<double>(min_pixels_far), n * r * r);
 }
 
 GeometricSegmenter::GeometricSegmenter(GeometricParams params) : params_(std::move(params)) { params_.validate(); }

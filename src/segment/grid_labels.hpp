@@ -121,7 +121,10 @@ inline int neighbours4(std::size_t i, std::size_t w, std::uint8_t flags, std::si
 /// Merges adjacent regions whose depth-continuous shared border has mean strength < merge_level.
 void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
                    const GeometricParams& p, GridLabels& labels);
-/// Drops components that are too small or not supported by the plane; renumbers the rest.
+/// Drops components that are too small (GeometricParams::min_pixels_at their mean depth), not
+/// standing on a support (hull, base and top heights; the support beneath most cells first, then
+/// one hidden under the component, see occluded_support_reach) or furniture; renumbers the
+/// rest.
 void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels);
 /// Components (of those with check[l]) that are furniture or background, standing on support
 /// support[l]: they span supports, are thin and tall, or are large planar segments (see

@@ -64,22 +64,29 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
   const auto nl = static_cast<std::size_t>(g.count);
   std::vector<BBox> cell_box(nl, BBox{cw, ch, 0, 0});
   std::vector<std::size_t> cells(nl, 0);
+  std::vector<double> zsum(nl, 0.0), nz(nl, 0.0);  // Depths of the valid cells, for min_pixels_at.
   for (int v = 0; v < ch; ++v) {
     for (int u = 0; u < cw; ++u) {
       const int l = g.id[c.index(u, v)];
       if (l < 0) continue;
+      if (c.valid(c.index(u, v))) {
+        zsum[static_cast<std::size_t>(l)] += c.points[c.index(u, v)].z();
+        nz[static_cast<std::size_t>(l)] += 1.0;
+      }
       BBox& bb = cell_box[static_cast<std::size_t>(l)];
       bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
       ++cells[static_cast<std::size_t>(l)];
     }
   }
   std::vector<int> slot(nl, -1);
+  std::vector<double> min_px(nl, 0.0);
   std::vector<Instance> cand;
   const std::size_t cell_px = static_cast<std::size_t>(s) * static_cast<std::size_t>(s);
   for (std::size_t l = 0; l < nl; ++l) {
     const BBox& cb = cell_box[l];
     const auto ring = static_cast<std::size_t>(2 * (cb.width() + cb.height()) + 4);
-    if ((cells[l] + ring) * cell_px < p.min_pixels) continue;
+    min_px[l] = p.min_pixels_at(nz[l] > 0.0 ? zsum[l] / nz[l] : 0.0);
+    if (static_cast<double>((cells[l] + ring) * cell_px) < min_px[l]) continue;
     slot[l] = static_cast<int>(cand.size());
     cand.emplace_back();
     cand.back().mask = MaskImage(W, H, 0);
@@ -122,7 +129,7 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
         bb = {std::min(bb.u0, u), std::min(bb.v0, v), std::max(bb.u1, u + 1), std::max(bb.v1, v + 1)};
       }
     }
-    if (area < p.min_pixels) continue;
+    if (static_cast<double>(area) < min_px[l]) continue;
     inst.class_id = 0;
     inst.class_name = "object";
     inst.box = bb;

@@ -88,10 +88,10 @@ TEST(Supports, EstimateUpPrefersTheParallelFamilyOverOneWall) {
 }
 
 /// Ids (1-based box index) of the boxes that some instance covers with IoU >= 0.5.
-std::vector<int> found_boxes(const SynthScene& s, double* min_iou = nullptr) {
+std::vector<int> found_boxes(const SynthScene& s, double* min_iou = nullptr, const GeometricParams& p = {}) {
   std::vector<int> ids;
   const Frame f = render(s, &ids);
-  const auto inst = GeometricSegmenter().segment(f);
+  const auto inst = GeometricSegmenter(p).segment(f);
   std::vector<int> found;
   if (min_iou) *min_iou = 1.0;
   for (std::size_t k = 0; k < s.boxes.size(); ++k) {
@@ -132,6 +132,42 @@ TEST(Supports, SingleTableSceneKeepsOneSupport) {
   double min_iou = 0.0;
   EXPECT_EQ(found_boxes(s, &min_iou), (std::vector<int>{1}));
   EXPECT_GT(min_iou, 0.85);
+}
+
+TEST(Supports, ObjectHidingTheBackOfItsSupportStandsOnIt) {
+  // Seen from steeply above, a flat box (6 cm high, 15 cm deep) across the whole back of a
+  // 0.5 m table hides the table behind it, so the table's visible hull ends at the box's front face
+  // and most of its top projects outside it (onto the floor's hull, 0.72 m below). It stands on
+  // the table: its base is on it and its cells come within occluded_support_reach of its hull.
+  SynthScene s = room();
+  s.table_half = 0.25;
+  s.eye = {0.1, -1.1, 1.6};
+  s.target = {0.0, -0.1, -0.3};
+  s.boxes = {{{-0.27, 0.1, 0.0}, {0.27, 0.25, 0.06}, {200, 60, 50}}};
+  GeometricParams p;
+  p.supports.min_support_area = 0.1;  // the box top (0.08 m^2) is not a support of its own
+  ASSERT_EQ(supports_of(render(s), p).supports.size(), 2u);
+  double min_iou = 0.0;
+  EXPECT_EQ(found_boxes(s, &min_iou, p), (std::vector<int>{1}));
+  EXPECT_GT(min_iou, 0.8);
+  p.occluded_support_reach = 0.0;  // only the visible hull: the box is not held
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+}
+
+TEST(Supports, SizeThresholdIsAFixedAreaBeyondMinPixelsDepth) {
+  GeometricParams p;  // 300 px at any depth by default
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 300.0);
+  p.min_pixels_far = 100;  // 300 px up to 1.5 m, then a fixed area, at least 100 px
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(0.8), 300.0);
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(1.5), 300.0);
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(2.0), 300.0 * 0.75 * 0.75);  // pixels ~ 1/z^2
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 100.0);                 // 75 px, held at the floor
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(0.0), 300.0);
+  p.min_pixels_far = 400;
+  EXPECT_THROW(GeometricSegmenter{p}, std::invalid_argument);
+  p.min_pixels_far = 100;
+  p.occluded_support_reach = -0.1;
+  EXPECT_THROW(GeometricSegmenter{p}, std::invalid_argument);
 }
 
 TEST(Supports, ParamsAreValidated) {

@@ -149,7 +149,7 @@ TEST(SynthOffice, GeometricSegmenterFindsTheObjectsOfUntunedRooms) {
   const double precision = static_cast<double>(matched) / static_cast<double>(std::max<std::size_t>(predicted, 1));
   RecordProperty("mean_iou", std::to_string(mean_iou));
   RecordProperty("precision", std::to_string(precision));
-  // Measured 0.523 / 0.692 on these rooms (issue 12 asks 0.75 / 0.85: not reached yet, see README).
-  EXPECT_GE(mean_iou, 0.48) << "mean IoU " << mean_iou << ", gt " << gt << ", matched " << matched;
-  EXPECT_GE(precision, 0.62) << "precision " << precision << ", predicted " << predicted << ", matched " << matched;
+  // Measured 0.567 / 0.625 on these rooms (issue 12 asks 0.75 / 0.85: not reached yet, see README).
+  EXPECT_GE(mean_iou, 0.54) << "mean IoU " << mean_iou << ", gt " << gt << ", matched " << matched;
+  EXPECT_GE(precision, 0.60) << "precision " << precision << ", predicted " << predicted << ", matched " << matched;
 }

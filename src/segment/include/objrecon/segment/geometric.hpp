@@ -80,7 +80,23 @@ struct GeometricParams {
   /// plane inliers, enlarged by hull_margin (metres).
   double min_inside_fraction = 0.5;
   double hull_margin = 0.02;
+  /// A component floating more than max_base_height over the support beneath most of its cells
+  /// may stand on a higher one: the highest support with the component's base within
+  /// occluded_base_tol (metres) of it, whose visible hull comes within occluded_support_reach
+  /// (metres) of min_inside_fraction of its cells. The object hides the part of the board it
+  /// stands on (the back of a desk or shelf), so its cells fell through to a lower support.
+  double occluded_support_reach = 0.15;
+  double occluded_base_tol = 0.04;
   std::size_t min_pixels = 300;  ///< Smaller components are dropped (full-resolution pixels).
+  /// Beyond min_pixels_depth (metres) the pixel threshold falls as 1/z^2, i.e. it becomes a fixed
+  /// visible area (min_pixels pixels at that depth), but never below min_pixels_far pixels: an
+  /// object 3 m away covers a quarter of the pixels it covers at 1.5 m. Off by default
+  /// (min_pixels_far = min_pixels): with 100 it finds more of the far objects of the office
+  /// rooms but also keeps clutter 3-4 m away in the TUM frame (README, issue 12).
+  double min_pixels_depth = 1.5;
+  std::size_t min_pixels_far = 300;
+  /// The pixel threshold for a component at mean depth z (metres), see min_pixels_depth.
+  [[nodiscard]] double min_pixels_at(double z) const;
 
   // Furniture and background (rooms with several supports). A component is left out when
   /// (spans supports) its top comes within span_tol (metres) of a higher support whose hull holds
