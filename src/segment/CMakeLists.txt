@@ -6,7 +6,10 @@ add_library(objrecon_segment
   geometric.cpp
   regions.cpp
   components.cpp
+  filter.cpp
   table.cpp
+  supports.cpp
+  furniture.cpp
   masks.cpp
 )
 add_library(objrecon::segment ALIAS objrecon_segment)
