@@ -6,6 +6,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # OpenCV core, imgproc and dnn. Debian 12's component -dev packages (libopencv-dnn-dev) ship no
 # OpenCVConfig.cmake (only libopencv-dev does): use it when present, else the headers and libraries.
 add_library(objrecon_opencv_dnn INTERFACE)
+# Private helpers of the OpenCV DNN stages (src/opencv_dnn), for the build only.
+target_include_directories(objrecon_opencv_dnn INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/opencv_dnn>)
 find_package(OpenCV 4 QUIET COMPONENTS core imgproc dnn)
 if(OpenCV_FOUND)
   target_include_directories(objrecon_opencv_dnn SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})

@@ -10,6 +10,7 @@
 #include "objrecon/segment_dnn/dnn_layers.hpp"
 #include "objrecon/segment_dnn/masks.hpp"
 #include "objrecon/segment_dnn/preprocess.hpp"
+#include "opencv_thread_scope.hpp"
 
 namespace objrecon::segment_dnn {
 
@@ -22,24 +23,6 @@ void YolactParams::validate() const {
 }
 
 namespace {
-
-/// Sets OpenCV's thread pool for a scope and restores it (threads == 0 or already that size: no
-/// change; resizing the pool is not free, e.g. TBB re-creates its arena).
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads) : prev_(cv::getNumThreads()), set_(threads > 0 && threads != prev_) {
-    if (set_) cv::setNumThreads(threads);
-  }
-  ~ThreadScope() {
-    if (set_) cv::setNumThreads(prev_);
-  }
-  ThreadScope(const ThreadScope&) = delete;
-  ThreadScope& operator=(const ThreadScope&) = delete;
-
- private:
-  int prev_;
-  bool set_;
-};
 
 /// Views of the four outputs, into the net's buffers or into RawOutputs.
 struct Views {
@@ -232,7 +215,7 @@ YolactSegmenter::YolactSegmenter(YolactParams params) : impl_(std::make_unique<I
   if (m.has_iou) m.iou_net = read_net(file.maskiou_onnx, name, "mask-IoU");
   // One pass on a zero image checks the output shapes against the metadata.
   std::lock_guard<std::mutex> lock(m.mutex);
-  ThreadScope threads(m.params.threads);
+  OpenCvThreadScope threads(m.params.threads);
   (void)m.forward_main(std::vector<float>(3ull * m.meta.input_width * m.meta.input_height, 0.0f));
 }
 
@@ -249,7 +232,7 @@ std::vector<float> YolactSegmenter::preprocess(const ColorImage& color) const {
 RawOutputs YolactSegmenter::forward(const std::vector<float>& input) const {
   const Impl& m = *impl_;
   std::lock_guard<std::mutex> lock(m.mutex);
-  ThreadScope threads(m.params.threads);
+  OpenCvThreadScope threads(m.params.threads);
   const Views v = m.forward_main(input);
   RawOutputs r;
   r.num_priors = v.loc.rows;
@@ -278,7 +261,7 @@ std::vector<YolactDetection> YolactSegmenter::postprocess(const RawOutputs& raw,
     throw std::invalid_argument("YolactSegmenter::postprocess: raw outputs do not match the model");
   const Views v{{raw.loc.data(), N, 4}, {raw.conf.data(), N, C}, {raw.mask.data(), N, K}, {raw.proto.data(), static_cast<int>(P), K}};
   std::lock_guard<std::mutex> lock(m.mutex);
-  ThreadScope threads(m.params.threads);
+  OpenCvThreadScope threads(m.params.threads);
   return m.postprocess(v, width, height, min_mask_score, true);
 }
 
@@ -290,7 +273,7 @@ std::vector<float> YolactSegmenter::mask_iou(const std::vector<float>& masks, in
     throw std::invalid_argument("YolactSegmenter::mask_iou: masks must be [count, 1, Hp, Wp]");
   const cv::Mat blob(4, dims, CV_32F, const_cast<float*>(masks.data()));
   std::lock_guard<std::mutex> lock(m.mutex);
-  ThreadScope threads(m.params.threads);
+  OpenCvThreadScope threads(m.params.threads);
   const cv::Mat r = m.run_iou(blob);
   return std::vector<float>(r.ptr<float>(), r.ptr<float>() + r.total());
 }
@@ -299,7 +282,7 @@ std::vector<YolactDetection> YolactSegmenter::detect(const ColorImage& color, fl
   const Impl& m = *impl_;
   const std::vector<float> input = preprocess(color);
   std::lock_guard<std::mutex> lock(m.mutex);
-  ThreadScope threads(m.params.threads);
+  OpenCvThreadScope threads(m.params.threads);
   return m.postprocess(m.forward_main(input), color.width, color.height, min_mask_score, m.meta.graph_tanh);
 }
 

@@ -6,28 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "opencv_thread_scope.hpp"
+
 namespace objrecon::vjtr_dnn {
-namespace {
-
-/// Sets OpenCV's thread pool for a scope and restores it (0 or the current size: no change).
-class ThreadScope {
- public:
-  explicit ThreadScope(int threads)
-      : prev_(cv::getNumThreads()), set_(threads > 0 && threads != prev_) {
-    if (set_) cv::setNumThreads(threads);
-  }
-  ~ThreadScope() {
-    if (set_) cv::setNumThreads(prev_);
-  }
-  ThreadScope(const ThreadScope&) = delete;
-  ThreadScope& operator=(const ThreadScope&) = delete;
-
- private:
-  int prev_;
-  bool set_;
-};
-
-}  // namespace
 
 void LearnedDepthParams::validate() const {
   if (model.empty()) throw std::invalid_argument("LearnedDepthParams.model: no model file given");
@@ -85,7 +66,7 @@ std::vector<float> LearnedDepth::forward(const std::vector<float>& input, int ba
   const int sizes[] = {batch, c, n, n};
   const cv::Mat blob(4, sizes, CV_32F, const_cast<float*>(input.data()));
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  ThreadScope scope(impl_->threads);
+  OpenCvThreadScope scope(impl_->threads);
   cv::Mat out;
   try {
     impl_->net.setInput(blob, "input");
