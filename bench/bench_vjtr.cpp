@@ -3,39 +3,21 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 
 #include "objrecon/core/reconstruct.hpp"
-#include "objrecon/io/frame_source.hpp"
-#include "objrecon/segment/ground_truth.hpp"
+#include "ycbv_gt_frame.hpp"
 
 namespace {
 
-struct Scene {
-  objrecon::Frame frame;
-  std::vector<objrecon::Instance> instances;
-};
-
 /// Loads the frame once; nullptr when the shared data is missing.
-const Scene* scene() {
-  static const std::unique_ptr<Scene> s = [] {
-    const std::filesystem::path dir = std::filesystem::path(OBJRECON_DATA_DIR) / "ycbv" / "0001";
-    if (!std::filesystem::exists(dir)) return std::unique_ptr<Scene>();
-    objrecon::io::SourceOptions so;
-    so.path = dir;
-    auto src = objrecon::io::open_source(so);
-    auto out = std::make_unique<Scene>();
-    out->frame = *src->next();
-    objrecon::segment::GroundTruthSegmenter seg({src->class_names()});
-    out->instances = seg.segment(out->frame);
-    return out;
-  }();
+const objrecon::bench::GtFrame* scene() {
+  static const auto s = objrecon::bench::load_ycbv_gt_frame("0001");
   return s.get();
 }
 
 void BM_Vjtr(benchmark::State& st, objrecon::DepthMode mode) {
-  const Scene* s = scene();
+  const objrecon::bench::GtFrame* s = scene();
   if (!s) {
     st.SkipWithError("shared data missing: ../shared/data/ycbv/0001");
     return;
@@ -53,7 +35,7 @@ void BM_Vjtr(benchmark::State& st, objrecon::DepthMode mode) {
 }
 
 void BM_ReconstructFrame(benchmark::State& st) {
-  const Scene* s = scene();
+  const objrecon::bench::GtFrame* s = scene();
   if (!s) {
     st.SkipWithError("shared data missing: ../shared/data/ycbv/0001");
     return;

@@ -9,30 +9,14 @@
 #include <memory>
 
 #include "objrecon/core/reconstruct.hpp"
-#include "objrecon/io/frame_source.hpp"
-#include "objrecon/segment/ground_truth.hpp"
 #include "objrecon/vjtr_dnn/learned_depth.hpp"
+#include "ycbv_gt_frame.hpp"
 
 namespace {
 
-struct Scene {
-  objrecon::Frame frame;
-  std::vector<objrecon::Instance> instances;
-};
-
-const Scene* scene() {
-  static const std::unique_ptr<Scene> s = [] {
-    const std::filesystem::path dir = std::filesystem::path(OBJRECON_DATA_DIR) / "ycbv" / "0002";
-    if (!std::filesystem::exists(dir)) return std::unique_ptr<Scene>();
-    objrecon::io::SourceOptions so;
-    so.path = dir;
-    auto src = objrecon::io::open_source(so);
-    auto out = std::make_unique<Scene>();
-    out->frame = *src->next();
-    objrecon::segment::GroundTruthSegmenter seg({src->class_names()});
-    out->instances = seg.segment(out->frame);
-    return out;
-  }();
+/// Loads the frame once; nullptr when the shared data is missing.
+const objrecon::bench::GtFrame* scene() {
+  static const auto s = objrecon::bench::load_ycbv_gt_frame("0002");
   return s.get();
 }
 
@@ -51,7 +35,7 @@ std::shared_ptr<const objrecon::vjtr_dnn::LearnedDepth> estimator(int threads) {
 }
 
 void BM_LearnedEstimate(benchmark::State& st) {
-  const Scene* s = scene();
+  const objrecon::bench::GtFrame* s = scene();
   if (!s || !std::filesystem::exists(model_path())) {
     st.SkipWithError("shared data ../shared/data/ycbv/0002 or the model is missing");
     return;
@@ -62,7 +46,7 @@ void BM_LearnedEstimate(benchmark::State& st) {
 }
 
 void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
-  const Scene* s = scene();
+  const objrecon::bench::GtFrame* s = scene();
   if (!s || !std::filesystem::exists(model_path())) {
     st.SkipWithError("shared data ../shared/data/ycbv/0002 or the model is missing");
     return;
