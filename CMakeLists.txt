@@ -61,6 +61,10 @@ add_library(objrecon_warnings INTERFACE)
 target_compile_options(objrecon_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 
+# Sanitizer builds (OBJRECON_SANITIZE, scripts/test-sanitizers): before the first target.
+include(cmake/ObjreconSanitize.cmake)
+objrecon_enable_sanitizers()
+
 add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/synth)

@@ -1,7 +1,7 @@
 # ctest: installs the build into a temporary prefix, builds tests/consumer against it out of tree,
 # runs the installed `objrecon --help` and the consumer on a real frame.
-# -D BUILD_DIR, SOURCE_DIR, WORK_DIR, SCENE, MIN_OBJECTS. Prints "SKIP: ..." (ctest's
-# SKIP_REGULAR_EXPRESSION) when the data is missing outside CI.
+# -D BUILD_DIR, SOURCE_DIR, WORK_DIR, SCENE, MIN_OBJECTS, CXX_FLAGS (the build's sanitizer flags, or
+# empty). Prints "SKIP: ..." (ctest's SKIP_REGULAR_EXPRESSION) when the data is missing outside CI.
 if(NOT EXISTS "${SCENE}")
   if("$ENV{CI}" STREQUAL "true")
     message(FATAL_ERROR "shared data missing: ${SCENE}")
@@ -36,7 +36,7 @@ endif()
 
 # The consumer: only the installed package is visible to it (no objrecon build tree).
 step(${CMAKE_COMMAND} -S "${SOURCE_DIR}/tests/consumer" -B "${WORK_DIR}/build" -DCMAKE_BUILD_TYPE=Release
-     "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+     "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}")
 step(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 step("${WORK_DIR}/build/consumer" "${SCENE}" ${MIN_OBJECTS})
 message("${step_out}")
