@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "objrecon/core/camera.hpp"
@@ -152,6 +153,49 @@ TEST(Runner, ExportsEachObjectAsPcd) {
   EXPECT_EQ(text.size() - at - tail.size(), left * 24);
   EXPECT_TRUE(fs::exists(o.out_dir / "objects" / "f1-2-right.pcd"));
   EXPECT_THROW((void)pipeline::parse_export_format("las"), std::invalid_argument);
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+}
+
+// The compute stage's per-object worker pool (ReconstructParams::threads) between the reader and
+// the writer threads; run by the TSan suite (scripts/test-sanitizers tsan).
+TEST(Runner, MoreComputeThreadsWriteTheSameFiles) {
+  segment::GroundTruthSegmenter seg{segment::GroundTruthParams{}};
+  pipeline::RunOptions one;
+  one.out_dir = fresh_dir("threads1");
+  one.queue_depth = 1;
+  pipeline::RunOptions three = one;
+  three.out_dir = fresh_dir("threads3");
+  three.recon.threads = 3;
+  FakeSource a(6, 99), b(6, 99);
+  const auto sa = pipeline::run(a, seg, one);
+  const auto sb = pipeline::run(b, seg, three);
+  ASSERT_EQ(sa.frames, 6u);
+  ASSERT_EQ(sb.frames, 6u);
+  EXPECT_EQ(sa.points, sb.points);
+  EXPECT_GT(sa.points, 0u);
+  for (int i = 0; i < 6; ++i) {
+    for (const std::string f : {".ply", "-instances.png"}) {
+      const std::string name = "f" + std::to_string(i) + f;
+      EXPECT_EQ(file_bytes(one.out_dir / name), file_bytes(three.out_dir / name)) << name;
+    }
+  }
+}
+
+// A writer that fails stops the reader and the compute stage, however full the queues are.
+TEST(Runner, AWriteErrorStopsEveryThreadAndIsRethrown) {
+  const fs::path blocker = fresh_dir("write_error");
+  std::ofstream(blocker) << "a file where the output folder should be";
+  FakeSource src(40, 99);
+  segment::GroundTruthSegmenter seg{segment::GroundTruthParams{}};
+  pipeline::RunOptions o;
+  o.out_dir = blocker / "out";
+  o.queue_depth = 1;
+  EXPECT_THROW((void)pipeline::run(src, seg, o), fs::filesystem_error);
+  fs::remove(blocker);
 }
 
 TEST(Runner, MedianOfEvenAndOdd) {
