@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/pipeline/resume.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
 #include "segmenters.hpp"
@@ -101,7 +102,9 @@ pipeline::RunOptions pipeline_options(const RunCliOptions& o) {
 int run_command(const RunCliOptions& o) {
   try {
     auto ro = pipeline_options(o);
+    ro.resume = o.resume;
     auto source = io::open_source(source_options(o));
+    ro.input_digest = pipeline::input_digest(o.input);
     auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
     ro.segmenter_name = seg->name();
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());

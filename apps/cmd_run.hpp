@@ -27,6 +27,7 @@ struct RunCliOptions {
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
   ReconstructParams recon;
   std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
+  bool resume = false;         ///< --resume: finish an interrupted run in --out.
 };
 
 /// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.

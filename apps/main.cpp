@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   app::add_source_options(*r, run);
   app::add_pipeline_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
+  r->add_flag("--resume", run.resume,
+              "Finish an interrupted run in --out: keep the frames whose outputs are complete, redo the rest "
+              "(refused when --out was made with other options or input)");
 
   app::BatchCliOptions bt;
   bt.run.recon.threads = run.recon.threads;

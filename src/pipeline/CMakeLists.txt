@@ -2,6 +2,7 @@
 find_package(nlohmann_json 3 REQUIRED)
 add_library(objrecon_pipeline
   runner.cpp
+  resume.cpp
   batch.cpp
   batch_merge.cpp
 )

@@ -17,6 +17,7 @@
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/image_io.hpp"
+#include "objrecon/pipeline/resume.hpp"
 
 namespace objrecon::pipeline {
 namespace {
@@ -68,12 +69,14 @@ class Channel {
 struct ReadItem {
   Frame frame;
   StageTimes t;
+  std::optional<FrameRecord> done;  ///< Resuming: the frame's outputs are complete already.
 };
 
 struct WriteItem {
   Frame frame;
   FrameReconstruction rec;
   StageTimes t;
+  std::optional<FrameRecord> done;
 };
 
 /// Records the first error raised on any thread.
@@ -140,6 +143,28 @@ void lower_priority(int nice) {
   if (nice <= 0) return;
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
   (void)::setpriority(PRIO_PROCESS, tid, ::getpriority(PRIO_PROCESS, tid) + nice);
+}
+
+/// Prepares out_dir before the first frame: removes the temporaries of an interrupted run, and
+/// either checks the manifest (resume) or removes an old summary.json and writes run.json.
+void prepare_out_dir(const RunOptions& o, const std::string& manifest) {
+  namespace fs = std::filesystem;
+  remove_temp_files(o.out_dir);
+  remove_temp_files(o.out_dir / "objects");
+  const fs::path run_json = o.out_dir / "run.json";
+  std::error_code ec;
+  if (o.resume && fs::exists(run_json, ec)) {
+    check_manifest(run_json, io::read_file_bytes(run_json), manifest);
+    return;
+  }
+  if (o.resume && !folder_empty(o.out_dir)) {
+    throw std::invalid_argument(o.out_dir.string() +
+                                ": has files but no run.json, so it was not made by objrecon run (or by an older "
+                                "version); cannot resume it: run without --resume or choose another --out");
+  }
+  fs::create_directories(o.out_dir);
+  fs::remove(o.out_dir / "summary.json", ec);  // a folder without summary.json is unfinished
+  io::write_text_atomic(run_json, manifest);
 }
 
 }  // namespace
@@ -214,6 +239,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   RunSummary sum;
   std::mutex sum_m;
 
+  if (write) prepare_out_dir(options, run_manifest_json(options, source.description()));
   const auto t_start = Clock::now();
   std::thread reader([&] {
     lower_priority(options.io_nice);
@@ -222,8 +248,9 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         const auto t0 = Clock::now();
         std::optional<Frame> f = source.next();
         if (!f) break;
-        ReadItem item{std::move(*f), {}};
+        ReadItem item{std::move(*f), {}, {}};
         item.t.read = ms_since(t0);
+        if (write && options.resume) item.done = completed_frame(options.out_dir, item.frame.id, options.export_format);
         if (!to_compute.push(std::move(item))) break;
       }
     } catch (...) {
@@ -236,6 +263,19 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     try {
       while (auto item = to_write.pop()) {
         const auto t0 = Clock::now();
+        if (item->done) {
+          std::size_t done = 0;
+          {
+            std::lock_guard<std::mutex> lk(sum_m);
+            sum.per_frame.push_back(item->done->t);
+            sum.points += item->done->points;
+            sum.dropped += item->done->dropped;
+            sum.objects += item->done->objects;
+            done = sum.per_frame.size();
+          }
+          if (progress) progress(done, total);
+          continue;
+        }
         if (write) {
           std::filesystem::create_directories(options.out_dir);  // once there is something to write
           std::vector<ObjectPoint> pts;
@@ -280,13 +320,17 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
 
   try {
     while (auto item = to_compute.pop()) {
+      if (item->done) {
+        if (!to_write.push(WriteItem{std::move(item->frame), {}, item->t, item->done})) break;
+        continue;
+      }
       auto t0 = Clock::now();
       std::vector<Instance> inst = segmenter.segment(item->frame);
       item->t.segment = ms_since(t0);
       FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
       item->t.vjtr = rec.vjtr_ms;
       item->t.bcc_drop = rec.bcc_ms;
-      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t})) break;
+      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t, {}})) break;
     }
   } catch (...) {
     error.set(std::current_exception());

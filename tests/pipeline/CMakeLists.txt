@@ -1,3 +1,13 @@
 find_package(nlohmann_json 3 REQUIRED)
 objrecon_add_test(test_runner SOURCES test_runner.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)
 objrecon_add_test(test_batch SOURCES test_batch.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)
+
+# objrecon run killed with SIGKILL at 20 random points (fixed seed), each folder finished with
+# --resume and compared with an uninterrupted run (tests/pipeline/kill_resume.py; Python stdlib only).
+set(OBJRECON_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with torch, torchvision, onnx, cv2 and pytest")
+if(TARGET objrecon)
+  add_test(NAME run_kill_resume
+           COMMAND ${OBJRECON_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.py $<TARGET_FILE:objrecon>
+                   ${CMAKE_CURRENT_BINARY_DIR}/kill_resume --kills 20 --seed 10 --frames 8)
+  set_tests_properties(run_kill_resume PROPERTIES TIMEOUT 600 LABELS crash)
+endif()

@@ -50,6 +50,13 @@ struct RunOptions {
   int io_nice = 10;
   /// Also write every object of every frame to out_dir/objects/FID-<id>-<class>.<ext>.
   ExportFormat export_format = ExportFormat::None;
+  /// Finish an interrupted run in out_dir: frames whose outputs are complete are not redone
+  /// (resume.hpp), the rest are. Throws std::invalid_argument when out_dir/run.json records other
+  /// options or another input, or out_dir holds files but no run.json.
+  bool resume = false;
+  /// Identity of the input (pipeline::input_digest of --input), recorded in run.json; empty =
+  /// unknown (then only the source description identifies the input).
+  std::string input_digest;
   void validate() const;
 };
 
@@ -57,7 +64,10 @@ struct RunOptions {
 using Progress = std::function<void(std::size_t, std::size_t)>;
 
 /// Runs the whole recording. Throws the first error of any stage (io::IoError names the file).
-/// Every output file is written atomically; summary.json is written last.
+/// Every output file is written atomically. Order: summary.json of an earlier run is removed
+/// (not when resuming), run.json (the manifest), per frame FID.ply, FID-instances.png, the
+/// exported objects and FID.json last, and summary.json after the last frame. A process killed at
+/// any point leaves complete files only (and hidden temporaries, removed by the next run).
 [[nodiscard]] RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmenter,
                              const RunOptions& options, const Progress& progress = {});
 
