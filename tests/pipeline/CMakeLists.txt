@@ -1,5 +1,6 @@
 find_package(nlohmann_json 3 REQUIRED)
 objrecon_add_test(test_runner SOURCES test_runner.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)
+objrecon_add_test(test_resume SOURCES test_resume.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)
 objrecon_add_test(test_batch SOURCES test_batch.cpp LIBS objrecon::pipeline nlohmann_json::nlohmann_json)
 
 # objrecon run killed with SIGKILL at 20 random points (fixed seed), each folder finished with
