@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/repeat_source.hpp"
 #include "objrecon/pipeline/resume.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
@@ -103,7 +104,10 @@ int run_command(const RunCliOptions& o) {
   try {
     auto ro = pipeline_options(o);
     ro.resume = o.resume;
+    if (o.resume && o.repeat > 1)
+      throw std::invalid_argument("--resume and --repeat: a repeated recording overwrites its outputs, it cannot be resumed");
     auto source = io::open_source(source_options(o));
+    if (o.repeat > 1) source = io::repeat_source(std::move(source), o.repeat);
     ro.input_digest = pipeline::input_digest(o.input);
     auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
     ro.segmenter_name = seg->name();

@@ -28,6 +28,7 @@ struct RunCliOptions {
   ReconstructParams recon;
   std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
   bool resume = false;         ///< --resume: finish an interrupted run in --out.
+  std::size_t repeat = 1;      ///< --repeat: play the recording this many times (soak tests).
 };
 
 /// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.

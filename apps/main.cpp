@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
   app::add_source_options(*r, run);
   app::add_pipeline_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
+  r->add_option("--repeat", run.repeat,
+                "Play the recording N times in a row (soak tests; the outputs of a frame overwrite each other)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   r->add_flag("--resume", run.resume,
               "Finish an interrupted run in --out: keep the frames whose outputs are complete, redo the rest "
               "(refused when --out was made with other options or input)");
@@ -104,6 +108,9 @@ int main(int argc, char** argv) {
   re->add_option("--max-frames", rc.max_frames, "Stop after N frames (0 = until the source ends)")->capture_default_str();
   re->add_option("--format", rc.format, "auto|ycbv|tum|folder")->capture_default_str();
   re->add_option("--depth-scale", rc.depth_scale, "Plain folder input: depth value / scale = metres")->capture_default_str();
+  re->add_option("--fake-faults", rc.fake_faults,
+                 "fake:PATH: inject faults, KEY=N,...: stall_after, stall_s, disconnect_after, mid_frame (0/1), "
+                 "garbage_every, drop_every, rate_hz, timeout_s");
 
   app::SynthCliOptions syn;
   auto* sy = app.add_subcommand("synth", "Write a synthetic tabletop recording (YCB-Video layout) with exact ground truth");

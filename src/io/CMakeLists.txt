@@ -33,6 +33,7 @@ add_library(objrecon_io
   frame_source.cpp
   image_io.cpp
   intrinsics_io.cpp
+  repeat_source.cpp
   mesh_io.cpp
   tum_source.cpp
   ycbv_meta.cpp
@@ -47,7 +48,7 @@ target_link_libraries(objrecon_io PUBLIC objrecon::core
 # Live sources (owned by the viz work): a fake device that replays a recording at 30 Hz, and a
 # Kinect v1 source through libfreenect when that is installed. objrecon::io_live carries their
 # headers (src/io/*.hpp) for the apps and tests that use them.
-target_sources(objrecon_io PRIVATE fake_live_source.cpp)
+target_sources(objrecon_io PRIVATE fake_live_source.cpp live_guard.cpp)
 add_library(objrecon_io_live INTERFACE)
 add_library(objrecon::io_live ALIAS objrecon_io_live)
 target_include_directories(objrecon_io_live INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,5 +1,6 @@
 // A fake live camera for tests and demos: replays a recording at a fixed rate from its own
-// thread, like a device driver, with configurable drops and a disconnect.
+// thread, like a device driver, with injected faults: drops, a stall, a disconnect (also in the
+// middle of a frame) and garbage frames.
 #pragma once
 
 #include <condition_variable>
@@ -20,6 +21,15 @@ struct FakeLiveParams {
   std::size_t drop_every = 0;
   /// The device disconnects after producing this many frames (0 = never).
   std::size_t disconnect_after = 0;
+  /// The disconnect tears the frame in progress: a last frame with only the top half of its depth
+  /// rows is delivered before the device is gone (like a USB transfer cut short).
+  bool disconnect_mid_frame = false;
+  /// After producing this many frames the device stops for stall_s seconds, then goes on (0 = never).
+  std::size_t stall_after = 0;
+  double stall_s = 0.0;             ///< >= 0.
+  /// Every n-th frame produced is garbage (0 = none), in turn: depth all zero, depth all NaN,
+  /// colour and depth of different sizes, an empty frame.
+  std::size_t garbage_every = 0;
   bool loop = true;                 ///< Replay the recording again at its end; else disconnect.
   /// next() gives up (IoError) when no frame arrives for this long, seconds, > 0.
   double timeout_s = 2.0;
@@ -38,8 +48,9 @@ class FakeLiveSource final : public FrameSource {
   FakeLiveSource& operator=(const FakeLiveSource&) = delete;
 
   [[nodiscard]] std::optional<std::size_t> size() const override { return std::nullopt; }
-  /// Waits for the next frame. Throws IoError "device disconnected ..." once the device is gone
-  /// and every delivered frame was taken, and IoError "... no frame for ..." after timeout_s.
+  /// Waits for the next frame. Throws DeviceDisconnected "device disconnected ..." once the device
+  /// is gone and every delivered frame was taken, and DeviceStalled "... no frame for ..." after
+  /// timeout_s (both io::DeviceLost, an IoError; see live_guard.hpp).
   [[nodiscard]] std::optional<Frame> next() override;
   void seek(std::size_t index) override;  ///< Throws std::logic_error: live.
   [[nodiscard]] std::string description() const override;
@@ -47,6 +58,7 @@ class FakeLiveSource final : public FrameSource {
 
   [[nodiscard]] std::size_t produced() const;  ///< Frames the device made (dropped ones too).
   [[nodiscard]] std::size_t dropped() const;   ///< Lost by the device or overwritten unread.
+  [[nodiscard]] std::size_t garbage() const;   ///< Garbage frames made (garbage_every, torn frame).
 
  private:
   void device_loop();
@@ -57,7 +69,7 @@ class FakeLiveSource final : public FrameSource {
   mutable std::mutex m_;
   std::condition_variable cv_;
   std::optional<Frame> slot_;
-  std::size_t produced_ = 0, dropped_ = 0;
+  std::size_t produced_ = 0, dropped_ = 0, garbage_ = 0;
   bool gone_ = false, stop_ = false;
   std::string gone_reason_;
   std::thread device_;

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "live_guard.hpp"
+
 namespace objrecon::io {
 
 namespace {
@@ -121,9 +123,9 @@ void FreenectSource::on_video(const void* data) {
 std::optional<Frame> FreenectSource::next() {
   std::unique_lock<std::mutex> lk(m_);
   if (!cv_.wait_for(lk, std::chrono::duration<double>(p_.timeout_s), [this] { return slot_.has_value() || gone_; }))
-    throw IoError("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " sent no frame for " +
+    throw DeviceStalled("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " sent no frame for " +
                   std::to_string(p_.timeout_s) + " s");
-  if (!slot_) throw IoError("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " (USB error)");
+  if (!slot_) throw DeviceDisconnected("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " (USB error)");
   std::optional<Frame> f = std::move(slot_);
   slot_.reset();
   return f;

@@ -8,3 +8,10 @@ objrecon_add_test(test_io_intrinsics SOURCES test_intrinsics_io.cpp
 objrecon_add_test(test_io_ycbv SOURCES test_ycbv_source.cpp LIBS objrecon::io objrecon_io_opencv objrecon_io_matio)
 objrecon_add_test(test_io_tum_folder SOURCES test_tum_folder_source.cpp
                   LIBS objrecon::io objrecon_io_opencv objrecon_io_matio)
+objrecon_add_test(test_live_faults SOURCES test_live_faults.cpp LIBS objrecon::io_live)
+# The same faults through the app: `objrecon record --fake-faults`, one warning line per event.
+if(TARGET objrecon)
+  add_test(NAME live_faults_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live_faults_cli.sh $<TARGET_FILE:objrecon>
+                                        ${CMAKE_CURRENT_BINARY_DIR}/live_faults_cli)
+  set_tests_properties(live_faults_cli PROPERTIES TIMEOUT 300)
+endif()
