@@ -123,9 +123,10 @@ void FreenectSource::on_video(const void* data) {
 std::optional<Frame> FreenectSource::next() {
   std::unique_lock<std::mutex> lk(m_);
   if (!cv_.wait_for(lk, std::chrono::duration<double>(p_.timeout_s), [this] { return slot_.has_value() || gone_; }))
-    throw DeviceStalled("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " sent no frame for " +
-                  std::to_string(p_.timeout_s) + " s");
-  if (!slot_) throw DeviceDisconnected("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " (USB error)");
+    throw DeviceStalled("device stalled: Kinect v1 " + std::to_string(p_.device_index) + " sent no frame for " +
+                        std::to_string(p_.timeout_s) + " s");
+  if (!slot_)
+    throw DeviceDisconnected("device disconnected: Kinect v1 " + std::to_string(p_.device_index) + " (USB error)");
   std::optional<Frame> f = std::move(slot_);
   slot_.reset();
   return f;

@@ -32,7 +32,8 @@ void LiveGuardParams::validate() const {
     throw std::invalid_argument("live guard: max_backoff_s must be finite and >= backoff_s");
   if (!(min_valid_depth >= 0 && min_valid_depth <= 1))
     throw std::invalid_argument("live guard: min_valid_depth must be in [0, 1]");
-  if (max_garbage_in_row == 0) throw std::invalid_argument("live guard: max_garbage_in_row must be >= 1");
+  if (max_garbage_in_row == 0)
+    throw std::invalid_argument("live guard: max_garbage_in_row must be >= 1");
 }
 
 std::string garbage_reason(const Frame& f, double min_valid_depth) {
@@ -56,8 +57,8 @@ std::string garbage_reason(const Frame& f, double min_valid_depth) {
   const double frac = static_cast<double>(valid) / static_cast<double>(f.depth.data.size());
   if (frac < min_valid_depth) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, "only %.2f %% of the depth pixels are valid (< %.2f %%)", 100 * frac,
-                  100 * min_valid_depth);
+    std::snprintf(buf, sizeof buf, "only %.2f %% of the depth pixels are valid (< %.2f %%)",
+                  100 * frac, 100 * min_valid_depth);
     return buf;
   }
   return "";
@@ -77,7 +78,8 @@ void LiveGuard::emit(LiveEvent::Kind kind, const std::string& message) const {
 }
 
 void LiveGuard::reopen(const std::string& why) {
-  emit(LiveEvent::Kind::Lost, why + "; reconnecting (at most " + std::to_string(p_.max_reconnects) + " tries)");
+  emit(LiveEvent::Kind::Lost,
+       why + "; reconnecting (at most " + std::to_string(p_.max_reconnects) + " tries)");
   dev_.reset();  // a real device must be closed before it can be opened again
   double wait = p_.backoff_s;
   std::string last;
@@ -89,8 +91,8 @@ void LiveGuard::reopen(const std::string& why) {
       if (!dev_) throw IoError("the opener gave no device");
       ++reconnects_;
       garbage_row_ = 0;
-      emit(LiveEvent::Kind::Reconnected,
-           desc_ + ": reconnected after " + std::to_string(attempt) + (attempt == 1 ? " try" : " tries"));
+      emit(LiveEvent::Kind::Reconnected, desc_ + ": reconnected after " + std::to_string(attempt) +
+                                             (attempt == 1 ? " try" : " tries"));
       return;
     } catch (const IoError& e) {
       last = e.what();
@@ -122,7 +124,8 @@ std::optional<Frame> LiveGuard::next() {
       ++garbage_row_;
       emit(LiveEvent::Kind::Garbage, desc_ + ": frame " + f->id + " rejected: " + why + " (" +
                                          std::to_string(rejected_) + " rejected so far)");
-      if (garbage_row_ >= p_.max_garbage_in_row) reopen(desc_ + ": " + std::to_string(garbage_row_) + " garbage frames in a row");
+      if (garbage_row_ >= p_.max_garbage_in_row)
+        reopen(desc_ + ": " + std::to_string(garbage_row_) + " garbage frames in a row");
       continue;
     }
     garbage_row_ = 0;
@@ -134,10 +137,14 @@ std::optional<Frame> LiveGuard::next() {
   }
 }
 
-void LiveGuard::seek(std::size_t) { throw std::logic_error("live guard: cannot seek a live stream"); }
+void LiveGuard::seek(std::size_t) {
+  throw std::logic_error("live guard: cannot seek a live stream");
+}
 
 std::string LiveGuard::description() const { return desc_; }
 
-std::vector<std::string> LiveGuard::class_names() const { return dev_ ? dev_->class_names() : std::vector<std::string>{}; }
+std::vector<std::string> LiveGuard::class_names() const {
+  return dev_ ? dev_->class_names() : std::vector<std::string>{};
+}
 
 }  // namespace objrecon::io

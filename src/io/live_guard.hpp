@@ -13,7 +13,8 @@
 
 namespace objrecon::io {
 
-/// A live device stopped delivering: it timed out (DeviceStalled) or went away (DeviceDisconnected).
+/// A live device stopped delivering: it timed out (DeviceStalled) or went away
+/// (DeviceDisconnected).
 class DeviceLost : public IoError {
  public:
   using IoError::IoError;
@@ -28,22 +29,22 @@ class DeviceDisconnected final : public DeviceLost {
 };
 
 struct LiveGuardParams {
-  double stall_warn_s = 0.5;        ///< Report a stall when a frame takes longer than this, s, > 0.
-  std::size_t max_reconnects = 5;   ///< Reopen attempts after one loss before giving up, >= 1.
-  double backoff_s = 0.1;           ///< Wait before the first reopen attempt, s, >= 0; doubles each try.
-  double max_backoff_s = 2.0;       ///< Cap of that wait, s, >= backoff_s.
+  double stall_warn_s = 0.5;       ///< Report a stall when a frame takes longer than this, s, > 0.
+  std::size_t max_reconnects = 5;  ///< Reopen attempts after one loss before giving up, >= 1.
+  double backoff_s = 0.1;      ///< Wait before the first reopen attempt, s, >= 0; doubles each try.
+  double max_backoff_s = 2.0;  ///< Cap of that wait, s, >= backoff_s.
   /// A frame is garbage when fewer of its depth pixels than this fraction are finite and > 0.
   double min_valid_depth = 0.01;
   /// After this many garbage frames in a row the device is treated as lost and reopened, >= 1.
   std::size_t max_garbage_in_row = 30;
-  void validate() const;            ///< Throws std::invalid_argument.
+  void validate() const;  ///< Throws std::invalid_argument.
 };
 
 /// What happened to the device; the caller decides how to report it (the library never prints).
 struct LiveEvent {
   enum class Kind { Stall, Garbage, Lost, Reconnected };
   Kind kind;
-  std::string message;              ///< One line, naming the device and the problem.
+  std::string message;  ///< One line, naming the device and the problem.
 };
 using LiveEventSink = std::function<void(const LiveEvent&)>;
 /// Opens the device; throws IoError when it is not there.

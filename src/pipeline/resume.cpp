@@ -47,7 +47,8 @@ bool is_temp_name(const std::string& n) {
   // io::write_bytes_atomic's temporary: "." + target name + ".tmp." + 6 characters.
   const std::string tag = ".tmp.";
   const auto at = n.rfind(tag);
-  return n.size() > 1 && n[0] == '.' && at != std::string::npos && at > 1 && n.size() == at + tag.size() + 6;
+  return n.size() > 1 && n[0] == '.' && at != std::string::npos && at > 1 &&
+         n.size() == at + tag.size() + 6;
 }
 
 /// The first key (dotted path) where a and b differ, with both values.
@@ -59,11 +60,13 @@ std::string first_difference(const json& a, const json& b, const std::string& at
       if (std::string d = first_difference(v, b.at(k), key); !d.empty()) return d;
     }
     for (const auto& [k, v] : b.items())
-      if (!a.contains(k)) return (at.empty() ? k : at + "." + k) + " is missing there, " + v.dump() + " here";
+      if (!a.contains(k))
+        return (at.empty() ? k : at + "." + k) + " is missing there, " + v.dump() + " here";
     return "";
   }
   if (a == b) return "";
-  return (at.empty() ? std::string("the manifest") : at) + " is " + a.dump() + " there, " + b.dump() + " here";
+  return (at.empty() ? std::string("the manifest") : at) + " is " + a.dump() + " there, " +
+         b.dump() + " here";
 }
 
 }  // namespace
@@ -76,7 +79,8 @@ std::string input_digest(const fs::path& path) {
   if (!fs::is_directory(st)) return detail::hex64(hash_file(h, path));
   std::vector<fs::path> files;
   const auto opts = fs::directory_options::follow_directory_symlink;
-  for (fs::recursive_directory_iterator it(path, opts, ec), end; !ec && it != end; it.increment(ec)) {
+  for (fs::recursive_directory_iterator it(path, opts, ec), end; !ec && it != end;
+       it.increment(ec)) {
     std::error_code ec2;
     if (it->is_regular_file(ec2)) files.push_back(fs::relative(it->path(), path));
   }
@@ -101,7 +105,8 @@ std::string run_manifest_json(const RunOptions& options, const std::string& sour
   return j.dump(2) + "\n";
 }
 
-void check_manifest(const fs::path& run_json, const std::string& on_disk, const std::string& expected) {
+void check_manifest(const fs::path& run_json, const std::string& on_disk,
+                    const std::string& expected) {
   json there;
   try {
     there = json::parse(on_disk);
@@ -110,8 +115,9 @@ void check_manifest(const fs::path& run_json, const std::string& on_disk, const 
   }
   const std::string d = first_difference(there, json::parse(expected), "");
   if (!d.empty()) {
-    throw std::invalid_argument(run_json.string() + ": the folder was made with other options or input (" + d +
-                                "); cannot resume it: run without --resume or choose another --out");
+    throw std::invalid_argument(
+        run_json.string() + ": the folder was made with other options or input (" + d +
+        "); cannot resume it: run without --resume or choose another --out");
   }
 }
 
@@ -133,7 +139,7 @@ bool folder_empty(const fs::path& dir) {
 }
 
 std::optional<FrameRecord> completed_frame(const fs::path& out_dir, const std::string& id,
-                                          ExportFormat export_format) {
+                                           ExportFormat export_format) {
   std::error_code ec;
   const fs::path js = out_dir / (id + ".json");
   if (!fs::is_regular_file(js, ec) || !fs::is_regular_file(out_dir / (id + ".ply"), ec) ||
@@ -144,8 +150,9 @@ std::optional<FrameRecord> completed_frame(const fs::path& out_dir, const std::s
     if (j.at("frame").get<std::string>() != id) return std::nullopt;
     FrameRecord r;
     const json& t = j.at("stage_ms");
-    r.t = StageTimes{t.at("read").get<double>(), t.at("segment").get<double>(), t.at("vjtr").get<double>(),
-                     t.at("bcc_drop").get<double>(), t.at("write").get<double>()};
+    r.t = StageTimes{t.at("read").get<double>(), t.at("segment").get<double>(),
+                     t.at("vjtr").get<double>(), t.at("bcc_drop").get<double>(),
+                     t.at("write").get<double>()};
     for (const json& o : j.at("instances")) {
       const auto kept = o.at("kept").get<std::size_t>();
       r.points += kept;
@@ -153,7 +160,8 @@ std::optional<FrameRecord> completed_frame(const fs::path& out_dir, const std::s
       r.objects += kept > 0 ? 1 : 0;
       if (export_format != ExportFormat::None) {
         const std::string cls = o.at("class_name").get<std::string>();
-        const std::string name = id + "-" + std::to_string(o.at("id").get<int>()) + "-" + (cls.empty() ? "object" : cls);
+        const std::string name =
+            id + "-" + std::to_string(o.at("id").get<int>()) + "-" + (cls.empty() ? "object" : cls);
         const char* ext = export_format == ExportFormat::Ply ? ".ply" : ".pcd";
         if (!fs::is_regular_file(out_dir / "objects" / (name + ext), ec)) return std::nullopt;
       }

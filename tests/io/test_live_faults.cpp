@@ -1,6 +1,7 @@
-// Live-source faults with the fake device: garbage frames are rejected and counted, a short stall is
-// reported and ridden out, a long stall and a disconnect (also mid-frame) are reported and the device
-// reopened with bounded retries and backoff; when every retry fails the error names the device.
+// Live-source faults with the fake device: garbage frames are rejected and counted, a short stall
+// is reported and ridden out, a long stall and a disconnect (also mid-frame) are reported and the
+// device reopened with bounded retries and backoff; when every retry fails the error names the
+// device.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -38,7 +39,8 @@ class VectorSource final : public FrameSource {
   std::size_t n_, pos_ = 0;
 };
 
-/// Opens fake devices with params[k] on the k-th open; opens past the list fail like an unplugged device.
+/// Opens fake devices with params[k] on the k-th open; opens past the list fail like an unplugged
+/// device.
 struct Devices {
   std::vector<FakeLiveParams> params;
   std::size_t opens = 0, failed = 0;
@@ -56,7 +58,8 @@ struct Devices {
         ++failed;
         throw IoError("fake: no device (unplugged)");
       }
-      auto d = std::make_unique<FakeLiveSource>(std::make_unique<VectorSource>(10), params[opens++]);
+      auto d =
+          std::make_unique<FakeLiveSource>(std::make_unique<VectorSource>(10), params[opens++]);
       pending_fails = fail_first_reopens;
       last = d.get();
       return d;
@@ -86,7 +89,8 @@ LiveGuardParams quick() {
 }
 
 /// Reads until the guard gives up; returns the frames' indices and the final error.
-std::pair<std::vector<std::size_t>, std::string> drain(LiveGuard& g, std::size_t max_frames = 1000) {
+std::pair<std::vector<std::size_t>, std::string> drain(LiveGuard& g,
+                                                       std::size_t max_frames = 1000) {
   std::vector<std::size_t> idx;
   try {
     while (idx.size() < max_frames) {
@@ -110,14 +114,16 @@ TEST(LiveFaults, GarbageReasonNamesEachKindOfBadFrame) {
   EXPECT_EQ(garbage_reason(f, 0.01), "");
   Frame g = f;
   std::fill(g.depth.data.begin(), g.depth.data.end(), 0.0f);
-  EXPECT_NE(garbage_reason(g, 0.01).find("0.00 % of the depth pixels are valid"), std::string::npos);
+  EXPECT_NE(garbage_reason(g, 0.01).find("0.00 % of the depth pixels are valid"),
+            std::string::npos);
   std::fill(g.depth.data.begin(), g.depth.data.end(), std::numeric_limits<float>::quiet_NaN());
   EXPECT_NE(garbage_reason(g, 0.01).find("valid"), std::string::npos);
   g.depth.data[0] = -1.0f;
   EXPECT_NE(garbage_reason(g, 0.01).find("1 negative depth values"), std::string::npos);
   g = f;
   g.depth = DepthImage(8, 3, 1.0f);
-  EXPECT_NE(garbage_reason(g, 0.01).find("colour 8x6 and depth 8x3 differ (a torn frame)"), std::string::npos);
+  EXPECT_NE(garbage_reason(g, 0.01).find("colour 8x6 and depth 8x3 differ (a torn frame)"),
+            std::string::npos);
   g = f;
   g.color = ColorImage();
   EXPECT_NE(garbage_reason(g, 0.01).find("empty image"), std::string::npos);
@@ -141,11 +147,14 @@ TEST(LiveFaults, GarbageFramesAreRejectedAndCounted) {
   LiveGuard g(dev.opener(), quick(), log.sink());
   const auto [idx, err] = drain(g);
   EXPECT_NE(err.find("device disconnected after 12 frames"), std::string::npos) << err;
-  EXPECT_NE(err.find("3 reconnect attempts failed, the last: fake: no device (unplugged)"), std::string::npos) << err;
+  EXPECT_NE(err.find("3 reconnect attempts failed, the last: fake: no device (unplugged)"),
+            std::string::npos)
+      << err;
   ASSERT_NE(dev.last, nullptr);
   EXPECT_EQ(dev.failed, 3u);
   EXPECT_EQ(g.rejected(), log.of(LiveEvent::Kind::Garbage).size());
-  EXPECT_EQ(idx.size() + g.rejected() + dev.last->dropped(), 12u) << "every frame delivered, rejected or dropped";
+  EXPECT_EQ(idx.size() + g.rejected() + dev.last->dropped(), 12u)
+      << "every frame delivered, rejected or dropped";
   if (dev.last->dropped() == 0) {  // a consumer that only waits sees every frame at 40 Hz
     EXPECT_EQ(g.rejected(), 4u);
     EXPECT_EQ(idx.size(), 8u);
@@ -194,7 +203,8 @@ TEST(LiveFaults, ALongStallTimesOutAndTheDeviceIsReopened) {
   LiveGuard g(dev.opener(), quick(), log.sink());
   const auto t0 = Clock::now();
   const auto [idx, err] = drain(g);
-  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 10.0) << "the 30 s stall was not waited out";
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 10.0)
+      << "the 30 s stall was not waited out";
   EXPECT_EQ(g.reconnects(), 1u);
   const auto lost = log.of(LiveEvent::Kind::Lost);
   ASSERT_GE(lost.size(), 1u);
@@ -203,7 +213,8 @@ TEST(LiveFaults, ALongStallTimesOutAndTheDeviceIsReopened) {
   const auto back = log.of(LiveEvent::Kind::Reconnected);
   ASSERT_EQ(back.size(), 1u);
   EXPECT_NE(back[0].find("reconnected after 1 try"), std::string::npos) << back[0];
-  EXPECT_GE(idx.size() + dev.last->dropped(), 6u) << "2 frames before the stall, 4 after the reconnect";
+  EXPECT_GE(idx.size() + dev.last->dropped(), 6u)
+      << "2 frames before the stall, 4 after the reconnect";
   for (std::size_t i = 0; i < idx.size(); ++i) EXPECT_EQ(idx[i], i);
   EXPECT_NE(err.find("reconnect attempts failed"), std::string::npos) << err;
 }
@@ -226,7 +237,8 @@ TEST(LiveFaults, ADisconnectMidFrameDropsTheTornFrameAndReconnectsWithBackoff) {
   EXPECT_EQ(g.rejected(), 1u) << "the torn frame";
   const auto bad = log.of(LiveEvent::Kind::Garbage);
   ASSERT_EQ(bad.size(), 1u);
-  EXPECT_NE(bad[0].find("frame 000004 rejected: colour 8x6 and depth 8x3 differ (a torn frame)"), std::string::npos)
+  EXPECT_NE(bad[0].find("frame 000004 rejected: colour 8x6 and depth 8x3 differ (a torn frame)"),
+            std::string::npos)
       << bad[0];
   EXPECT_EQ(dev.failed, 2u);
   EXPECT_EQ(g.reconnects(), 1u);

@@ -12,3 +12,12 @@ if(TARGET objrecon)
                    ${CMAKE_CURRENT_BINARY_DIR}/kill_resume --kills 20 --seed 10 --frames 8)
   set_tests_properties(run_kill_resume PROPERTIES TIMEOUT 600 LABELS crash)
 endif()
+
+# The 1,000-frame soak (scripts/soak): resident memory sampled during objrecon run, growth after
+# warm-up < 1 %. Label soak: `ctest -L soak` alone, `ctest -LE soak` without it.
+if(TARGET objrecon)
+  add_test(NAME soak_1000
+           COMMAND ${OBJRECON_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/soak --frames 1000 --objrecon $<TARGET_FILE:objrecon>
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/soak)
+  set_tests_properties(soak_1000 PROPERTIES TIMEOUT 900 LABELS soak)
+endif()

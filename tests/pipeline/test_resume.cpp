@@ -1,5 +1,6 @@
-// run --resume: an interrupted folder is finished to the same files as an uninterrupted run (timings
-// aside), only the incomplete frames are redone, and folders of other options or input are refused.
+// run --resume: an interrupted folder is finished to the same files as an uninterrupted run
+// (timings aside), only the incomplete frames are redone, and folders of other options or input are
+// refused.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -105,7 +106,8 @@ TEST(Resume, RedoesTruncatedOrIncompleteFramesAndRemovesTemporaries) {
     (void)pipeline::run(again, seg, options(out));
   }
   const std::string js = io::read_file_bytes(out / "f1.json");
-  io::write_text_atomic(out / "f1.json", js.substr(0, js.size() / 2));  // as a torn write would look
+  io::write_text_atomic(out / "f1.json",
+                        js.substr(0, js.size() / 2));  // as a torn write would look
   fs::remove(out / "f2.ply");
   io::write_text_atomic(out / ".f3.ply.tmp.Ab12Cd", "half a file");
   fs::remove(out / "summary.json");
@@ -178,7 +180,8 @@ TEST(Resume, APlainRunIntoAFinishedFolderRemovesItsSummaryFirst) {
   ASSERT_TRUE(fs::exists(out / "summary.json"));
   FakeSource failing(4, 1);
   EXPECT_THROW((void)pipeline::run(failing, seg, options(out)), io::IoError);
-  EXPECT_FALSE(fs::exists(out / "summary.json")) << "a killed or failed rerun must not look finished";
+  EXPECT_FALSE(fs::exists(out / "summary.json"))
+      << "a killed or failed rerun must not look finished";
 }
 
 TEST(Resume, InputDigestFollowsEveryByteAndName) {
@@ -200,7 +203,8 @@ TEST(Resume, InputDigestFollowsEveryByteAndName) {
 
 TEST(Resume, RemovesOnlyTheTemporariesOfTheAtomicWriter) {
   testing::TempDir tmp;
-  for (const char* n : {".f1.ply.tmp.Xy12zW", ".run.json.tmp.000000", ".hidden", "f1.ply", "a.tmp.123456"})
+  for (const char* n :
+       {".f1.ply.tmp.Xy12zW", ".run.json.tmp.000000", ".hidden", "f1.ply", "a.tmp.123456"})
     io::write_text_atomic(tmp.path() / n, "x");
   EXPECT_EQ(pipeline::remove_temp_files(tmp.path()), 2u);
   EXPECT_TRUE(fs::exists(tmp.path() / ".hidden"));

@@ -13,6 +13,7 @@ namespace objrecon::io {
 /// runs on over the passes (pass p, frame i: p x size + i) while Frame::id stays the recording's,
 /// so outputs of the same frame overwrite each other. seek() works across passes. Throws
 /// std::invalid_argument for a null or live recording, an empty one, or times = 0.
-[[nodiscard]] std::unique_ptr<FrameSource> repeat_source(std::unique_ptr<FrameSource> recording, std::size_t times);
+[[nodiscard]] std::unique_ptr<FrameSource> repeat_source(std::unique_ptr<FrameSource> recording,
+                                                         std::size_t times);
 
 }  // namespace objrecon::io

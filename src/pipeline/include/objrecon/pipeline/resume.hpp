@@ -21,11 +21,13 @@ namespace objrecon::pipeline {
 /// The run manifest written to OUT/run.json before any frame: the source description, the input
 /// digest (RunOptions::input_digest), the frame limit, the export format and parameters_json.
 /// No timings: a resumed run writes the same bytes.
-[[nodiscard]] std::string run_manifest_json(const RunOptions& options, const std::string& source_description);
+[[nodiscard]] std::string run_manifest_json(const RunOptions& options,
+                                            const std::string& source_description);
 
 /// Throws std::invalid_argument naming OUT/run.json and the first differing field when the
 /// manifest `on_disk` (run.json's text) is not `expected`, or does not parse.
-void check_manifest(const std::filesystem::path& run_json, const std::string& on_disk, const std::string& expected);
+void check_manifest(const std::filesystem::path& run_json, const std::string& on_disk,
+                    const std::string& expected);
 
 /// Removes the temporary files an interrupted atomic write leaves behind (".NAME.tmp.XXXXXX")
 /// directly inside `dir`; returns how many. A missing folder has none.
@@ -43,7 +45,8 @@ struct FrameRecord {
 /// The record of frame `id` when its outputs in `out_dir` are complete: FID.json parses (it is
 /// written last, after FID.ply, FID-instances.png and the exported objects) and every other
 /// file of the frame exists. std::nullopt otherwise (the frame is to be redone).
-[[nodiscard]] std::optional<FrameRecord> completed_frame(const std::filesystem::path& out_dir, const std::string& id,
-                                                        ExportFormat export_format);
+[[nodiscard]] std::optional<FrameRecord> completed_frame(const std::filesystem::path& out_dir,
+                                                         const std::string& id,
+                                                         ExportFormat export_format);
 
 }  // namespace objrecon::pipeline
