@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   // One heap arena for all threads: the reader, compute, writer and worker threads otherwise each
-  // grow an arena of their own, whose fragmentation settles only after hundreds of frames (the
-  // soak measured +1.7 % RSS over 1,000 frames with the default arenas, +0.6 % with one).
+  // grow an arena of their own that keeps its high-water mark (scripts/soak, 1,000 frames: 6 MiB
+  // less RSS and +0.59 % instead of +0.83 % after warm-up; README "Reliability").
   mallopt(M_ARENA_MAX, 1);
   CLI::App app{"objrecon: clean, labelled, metric 3D point clouds of the objects an RGB-D camera sees"};
   app.require_subcommand(1);
