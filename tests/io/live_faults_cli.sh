@@ -18,7 +18,8 @@ n() { grep -c -- "$1" "$W/err.txt" || true; }
 [ "$(n '^warning: .*rejected: colour 640x480 and depth 640x240 differ (a torn frame)')" = 3 ] || fail "torn-frame warnings"
 [ "$(n '^warning: device disconnected after 3 frames .*; reconnecting (at most 5 tries)$')" = 3 ] || fail "loss warnings: $(cat "$W/err.txt")"
 [ "$(n '^warning: .*: reconnected after 1 try$')" = 3 ] || fail "reconnect warnings"
-[ "$(n '^warning: ')" = 12 ] || fail "expected 12 warning lines: $(cat "$W/err.txt")"
+# Nothing else is printed: every line is a warning or the tool's own (a slow machine may add stall warnings).
+[ "$(grep -vc '^warning: \|^objrecon record: ' "$W/err.txt")" = 0 ] || fail "stray output: $(cat "$W/err.txt")"
 grep -q '^objrecon record: live: 6 garbage frames rejected, 0 stalls, 3 reconnects$' "$W/err.txt" || fail "live counts"
 
 # A stall shorter than the timeout: one warning, no reconnect.

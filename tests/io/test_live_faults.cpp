@@ -85,6 +85,7 @@ LiveGuardParams quick() {
   g.backoff_s = 0.02;
   g.max_backoff_s = 0.1;
   g.max_reconnects = 3;
+  g.stall_warn_s = 5.0;  // no stall reports from a slow machine (sanitizers) where stalls are not tested
   return g;
 }
 
