@@ -17,3 +17,7 @@ target_compile_definitions(bench_yolact PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_S
                            OBJRECON_PARITY_DIR="${PROJECT_BINARY_DIR}/tests/segment_dnn/parity")
 objrecon_add_bench(bench_vjtr_learned SOURCES bench_vjtr_learned.cpp LIBS objrecon::vjtr_dnn objrecon::io objrecon::segment)
 target_compile_definitions(bench_vjtr_learned PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Heap allocations per frame of the compute stages (replaces global operator new; not a benchmark).
+add_executable(alloc_count alloc_count.cpp)
+target_link_libraries(alloc_count PRIVATE objrecon::segment objrecon::io objrecon::core objrecon_warnings)
+target_compile_definitions(alloc_count PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <memory>
 #include <thread>
 
 #include "objrecon/io/atomic_file.hpp"
@@ -279,9 +280,12 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   });
 
   try {
+    // Reused from frame to frame: the segmenter's buffers and the instances' masks.
+    const std::unique_ptr<segment::SegmenterWorkspace> workspace = segmenter.make_workspace();
+    std::vector<Instance> inst;
     while (auto item = to_compute.pop()) {
       auto t0 = Clock::now();
-      std::vector<Instance> inst = segmenter.segment(item->frame);
+      segmenter.segment_into(item->frame, workspace.get(), inst);
       item->t.segment = ms_since(t0);
       FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
       item->t.vjtr = rec.vjtr_ms;

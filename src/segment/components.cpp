@@ -4,11 +4,12 @@
 #include <unordered_map>
 
 #include "grid_labels.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
 void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
-                    const GeometricParams& p, GridLabels& labels) {
+                    const GeometricParams& p, GridLabels& labels, Workspace& ws) {
   if (!table.found()) return;
   const PlaneFit& fit = *table.fit;
   const auto nl = static_cast<std::size_t>(labels.count);
@@ -44,11 +45,14 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   if (!any) return;
   // Voronoi owner of the unlabelled non-plane cells within 4 steps of a component; src is the
   // owning component cell (for its depth).
-  std::vector<int> owner = labels.id;
-  std::vector<std::size_t> src(n);
+  std::vector<int>& owner = ws.owner;
+  owner = labels.id;
+  std::vector<std::size_t>& src = ws.src;
+  src.resize(n);
   std::iota(src.begin(), src.end(), std::size_t{0});
-  std::vector<std::size_t> front, next;
-  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
+  std::vector<std::size_t>&front = ws.front, &next = ws.next;
+  front.clear();
+  const std::vector<std::uint8_t>& edges = ws.edge_flags_for(w, c.height);
   auto neighbours = [&](std::size_t i, std::size_t* out) {
     return neighbours4(i, static_cast<std::size_t>(w), edges[i], out);
   };
@@ -151,10 +155,10 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   for (int& x : labels.id) {
     if (x >= 0) x = uf.find(x);
   }
-  compact(labels);
+  compact(labels, ws.map);
 }
 
-void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels) {
+void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels, Workspace& ws) {
   const int w = c.width, h = c.height;
   struct Box {
     int u0, v0, u1, v1;
@@ -178,8 +182,9 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return boxes[static_cast<std::size_t>(a)].cells > boxes[static_cast<std::size_t>(b)].cells;
   });
-  std::vector<std::uint8_t> reached;
-  std::vector<int> stack;
+  std::vector<std::uint8_t>& reached = ws.reached;
+  std::vector<int>& stack = ws.int_stack;
+  stack.clear();
   // Marks the cells of box b reachable from its border without crossing component l.
   auto flood = [&](const Box& b, int l) {
     const int bw = b.u1 - b.u0 + 1, bh = b.v1 - b.v0 + 1;
@@ -261,27 +266,29 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
       }
     }
   }
-  compact(labels);
+  compact(labels, ws.map);
 }
 
 void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<Eigen::Vector3f>& colour,
-                   const GeometricParams& p, GridLabels& labels) {
+                   const GeometricParams& p, GridLabels& labels, Workspace& ws) {
   if (p.invalid_reach == 0) return;
   constexpr int kBackground = -2;
   constexpr int kLevels = 64;
   constexpr float kScale = 0.25f;  // Colour difference units per bucket.
   const std::size_t n = c.size();
   const int w = c.width;
-  std::vector<int> owner(n, -1);
-  std::vector<int> depth(n, 0);  // Steps from the nearest valid cell.
+  std::vector<int>& owner = ws.owner;
+  owner.assign(n, -1);
+  std::vector<int>& depth = ws.depth;  // Steps from the nearest valid cell.
+  depth.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (cls[i] != CellClass::Invalid) owner[i] = labels.id[i] >= 0 ? labels.id[i] : kBackground;
   }
-  struct Item {
-    std::size_t cell, from;
-  };
-  std::vector<std::vector<Item>> bucket(kLevels);
-  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
+  using Item = Workspace::Claim;
+  std::vector<std::vector<Item>>& bucket = ws.items;
+  bucket.resize(kLevels);
+  for (auto& q : bucket) q.clear();
+  const std::vector<std::uint8_t>& edges = ws.edge_flags_for(w, c.height);
   auto offer = [&](std::size_t from, int cur) {
     if (depth[from] >= p.invalid_reach) return;
     std::size_t nb[4];

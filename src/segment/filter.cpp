@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "grid_labels.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
@@ -17,10 +18,9 @@ struct Rest {
 };
 
 Rest rest_on(const OrganizedCloud& c, const Table& table, const std::vector<std::size_t>& cells,
-             std::size_t k, double margin) {
+             std::size_t k, double margin, std::vector<float>& h) {
   Rest r;
-  std::vector<float> h;
-  h.reserve(cells.size());
+  h.clear();
   std::size_t in = 0, sampled = 0;
   const PlaneFit& f = table.fit_of(k);
   const auto w = static_cast<std::size_t>(c.width);
@@ -43,13 +43,18 @@ bool stands(const Rest& r, const GeometricParams& p) {
 }  // namespace
 
 void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p,
-                       GridLabels& labels) {
+                       GridLabels& labels, Workspace& ws) {
   const auto nl = static_cast<std::size_t>(labels.count);
   const std::size_t ns = table.count();
-  std::vector<std::vector<std::size_t>> cells(nl);
-  std::vector<double> zsum(nl, 0.0);
+  std::vector<std::vector<std::size_t>>& cells = ws.cells;
+  if (cells.size() < nl) cells.resize(nl);
+  for (auto& x : cells) x.clear();
+  std::vector<double>& zsum = ws.zsum;
+  zsum.assign(nl, 0.0);
   // The support of each component: the one beneath most of its cells.
-  std::vector<std::size_t> votes(nl * std::max<std::size_t>(ns, 1), 0), support(nl, 0);
+  std::vector<std::size_t>&votes = ws.votes, &support = ws.support;
+  votes.assign(nl * std::max<std::size_t>(ns, 1), 0);
+  support.assign(nl, 0);
   for (std::size_t i = 0; i < c.size(); ++i) {
     const int l = labels.id[i];
     if (l < 0) continue;
@@ -64,12 +69,13 @@ void filter_components(const OrganizedCloud& c, const Table& table, const Geomet
     }
   }
   const double cell_px = static_cast<double>(c.step) * c.step;
-  std::vector<char> keep(nl, 0);
+  std::vector<char>& keep = ws.keep;
+  keep.assign(nl, 0);
   for (std::size_t l = 0; l < nl; ++l) {
     const auto n = static_cast<double>(cells[l].size());
     if (n * cell_px < p.min_pixels_at(zsum[l] / std::max(n, 1.0))) continue;
     if (table.found()) {
-      const Rest r = rest_on(c, table, cells[l], support[l], p.hull_margin);
+      const Rest r = rest_on(c, table, cells[l], support[l], p.hull_margin, ws.h);
       if (!stands(r, p)) {
         // Floating above that support, it may stand on a higher one whose visible hull ends
         // within occluded_support_reach of it, its base on that board: the object hides the part
@@ -77,7 +83,7 @@ void filter_components(const OrganizedCloud& c, const Table& table, const Geomet
         // to a lower support.
         bool found = false;
         for (std::size_t k = ns; r.base > p.max_base_height && k-- > support[l] + 1;) {
-          const Rest o = rest_on(c, table, cells[l], k, p.occluded_support_reach);
+          const Rest o = rest_on(c, table, cells[l], k, p.occluded_support_reach, ws.h);
           if (std::abs(o.base) > p.occluded_base_tol || !stands(o, p)) continue;
           support[l] = k;
           found = true;
@@ -89,13 +95,13 @@ void filter_components(const OrganizedCloud& c, const Table& table, const Geomet
     keep[l] = 1;
   }
   if (table.found()) {
-    const std::vector<char> out = furniture(c, table, p, labels, support, keep);
-    for (std::size_t l = 0; l < nl; ++l) keep[l] = keep[l] && !out[l];
+    furniture(c, table, p, labels, support, keep, ws);
+    for (std::size_t l = 0; l < nl; ++l) keep[l] = keep[l] && !ws.out[l];
   }
   for (int& x : labels.id) {
     if (x >= 0 && !keep[static_cast<std::size_t>(x)]) x = -1;
   }
-  compact(labels);
+  compact(labels, ws.map);
 }
 
 }  // namespace objrecon::segment::detail

@@ -3,15 +3,18 @@
 #include <cmath>
 
 #include "grid_labels.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
-std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p,
-                            const GridLabels& labels, const std::vector<std::size_t>& support,
-                            const std::vector<char>& check) {
+void furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p, const GridLabels& labels,
+               const std::vector<std::size_t>& support, const std::vector<char>& check, Workspace& ws) {
   const auto nl = static_cast<std::size_t>(labels.count);
-  std::vector<char> out(nl, 0);
-  std::vector<std::vector<std::size_t>> cells(nl);
+  std::vector<char>& out = ws.out;
+  out.assign(nl, 0);
+  std::vector<std::vector<std::size_t>>& cells = ws.cells;
+  if (cells.size() < nl) cells.resize(nl);
+  for (auto& x : cells) x.clear();
   for (std::size_t i = 0; i < c.size(); ++i) {
     const int l = labels.id[i];
     if (l >= 0 && check[static_cast<std::size_t>(l)]) cells[static_cast<std::size_t>(l)].push_back(i);
@@ -21,7 +24,10 @@ std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const G
     if (cells[l].size() < 3) continue;
     const std::size_t k = support[l];
     const PlaneFit& fk = table.fit_of(k);
-    std::vector<float> h, a, b;
+    std::vector<float>&h = ws.h, &a = ws.a, &b = ws.b;
+    h.clear();
+    a.clear();
+    b.clear();
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     double area = 0.0;
     for (const std::size_t i : cells[l]) {
@@ -33,7 +39,8 @@ std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const G
       area += cell_area(c, i, table.cell_angle);
     }
     mean /= static_cast<double>(cells[l].size());
-    std::vector<float> hs = h;
+    std::vector<float>& hs = ws.hs;
+    hs = h;
     const float top = quantile(hs, 0.98);
     // Larger than any object to pick up: a backrest, a cabinet, a panel.
     if (area > p.max_area) {
@@ -98,7 +105,6 @@ std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const G
     if (rms < p.planar_rms && (area > p.planar_area || extent > p.planar_length)) out[l] = 1;
     if (middle < p.strip_width && extent > p.planar_length) out[l] = 1;  // an edge strip
   }
-  return out;
 }
 
 }  // namespace objrecon::segment::detail

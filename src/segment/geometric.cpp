@@ -7,6 +7,7 @@
 
 #include "grid_labels.hpp"
 #include "parallel.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment {
 
@@ -84,15 +85,10 @@ float concave_cos(const OrganizedCloud& c, std::size_t a, std::size_t b) {
   return na.dot(nb);
 }
 
-struct Classified {
-  std::vector<CellClass> cls;
-  std::vector<float> strength;
-  std::vector<Eigen::Vector3f> colour;  // Smoothed opponent colour per cell.
-};
-
-// Cells: invalid, plane, or object; object cells get their boundary strength B.
-Classified classify(const OrganizedCloud& c, const detail::Table& table, const GeometricParams& p) {
-  Classified out;
+// Cells: invalid, plane, or object (ws.cls); object cells get their boundary strength B
+// (ws.strength); ws.colour: the smoothed opponent colour per cell.
+void classify(const OrganizedCloud& c, const detail::Table& table, const GeometricParams& p, detail::Workspace& ws) {
+  detail::Workspace& out = ws;
   out.cls.assign(c.size(), CellClass::Invalid);
   out.strength.assign(c.size(), 0.0f);
   const float cos_veil = static_cast<float>(std::cos(p.veil_deg * M_PI / 180.0));
@@ -109,7 +105,8 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
   // Opponent colours, 3x3 box-filtered against sensor noise.
   std::vector<Eigen::Vector3f>& col = out.colour;
   col.resize(c.size());
-  std::vector<Eigen::Vector3f> tmp(c.size());
+  std::vector<Eigen::Vector3f>& tmp = ws.colour_tmp;
+  tmp.resize(c.size());
   for (std::size_t i = 0; i < c.size(); ++i) col[i] = opp(c.colors[i]);
   for (int v = 0; v < c.height; ++v) {
     const std::size_t row = c.index(0, v);
@@ -163,37 +160,68 @@ Classified classify(const OrganizedCloud& c, const detail::Table& table, const G
       }
     }
   });
-  return out;
 }
 
 }  // namespace
 
+GeometricWorkspace::GeometricWorkspace() : ws_(std::make_unique<detail::Workspace>()) {}
+GeometricWorkspace::~GeometricWorkspace() = default;
+
+std::unique_ptr<SegmenterWorkspace> GeometricSegmenter::make_workspace() const {
+  return std::make_unique<GeometricWorkspace>();
+}
+
+void GeometricSegmenter::run(const Frame& frame, detail::Workspace& ws) const {
+  const GeometricParams& p = params_;
+  detail::make_organized_cloud_into(frame, p.cloud, p.threads, ws.cloud, ws.cloud_scratch);
+  const OrganizedCloud& c = ws.cloud;
+  detail::fit_support_plane_into(c, p.plane, nullptr, ws.primary, ws.plane_scratch);
+  const double cell_angle = static_cast<double>(c.step) / frame.intrinsics.fx;
+  detail::find_supports_into(c, p.plane, p.supports, ws.primary, cell_angle, frame.gravity, ws.supports,
+                             ws.support_scratch, ws.plane_scratch);
+  detail::make_table_into(c, ws.supports, cell_angle, p, ws.table, ws.table_scratch);
+  const detail::Table& table = ws.table;
+  classify(c, table, p, ws);
+  detail::watershed_regions(c, ws.cls, ws.strength, p, ws);
+  detail::merge_regions(c, ws.cls, ws.strength, p, ws.labels, ws);
+  detail::filter_components(c, table, p, ws.labels, ws);
+  detail::merge_occluded(c, ws.cls, table, p, ws.labels, ws);
+  detail::claim_invalid(c, ws.cls, ws.colour, p, ws.labels, ws);
+  detail::fill_holes(c, ws.cls, p.cloud.depth_jump_at_1m, ws.labels, ws);
+}
+
+void GeometricSegmenter::segment_into(const Frame& frame, SegmenterWorkspace* workspace, std::vector<Instance>& out) const {
+  GeometricWorkspace local;
+  GeometricWorkspace* gw = &local;
+  if (workspace) {
+    gw = dynamic_cast<GeometricWorkspace*>(workspace);
+    if (!gw) throw std::invalid_argument("GeometricSegmenter::segment_into: the workspace is not a GeometricWorkspace");
+  }
+  detail::Workspace& ws = *gw->ws_;
+  run(frame, ws);
+  detail::full_resolution_instances(frame, ws.cloud, ws.table, params_, ws.labels, ws, out);
+}
+
 std::vector<Instance> GeometricSegmenter::segment(const Frame& frame) const {
-  return std::move(segment_detailed(frame).instances);
+  std::vector<Instance> out;
+  segment_into(frame, nullptr, out);
+  return out;
 }
 
 GeometricResult GeometricSegmenter::segment_detailed(const Frame& frame) const {
-  const GeometricParams& p = params_;
+  GeometricWorkspace gw;
+  detail::Workspace& ws = *gw.ws_;
+  run(frame, ws);
   GeometricResult res;
-  res.cloud = make_organized_cloud(frame, p.cloud, p.threads);
-  const OrganizedCloud& c = res.cloud;
-  res.plane = fit_support_plane(c, p.plane);
-  const double cell_angle = static_cast<double>(c.step) / frame.intrinsics.fx;
-  res.supports = find_supports(c, p.plane, p.supports, res.plane, cell_angle, frame.gravity);
-  const detail::Table table = detail::make_table(c, res.supports, cell_angle, p);
-  Classified k = classify(c, table, p);
-  detail::GridLabels labels = detail::watershed_regions(c, k.cls, k.strength, p);
-  detail::merge_regions(c, k.cls, k.strength, p, labels);
-  detail::filter_components(c, table, p, labels);
-  detail::merge_occluded(c, k.cls, table, p, labels);
-  detail::claim_invalid(c, k.cls, k.colour, p, labels);
-  detail::fill_holes(c, k.cls, p.cloud.depth_jump_at_1m, labels);
-  res.instances = detail::full_resolution_instances(frame, c, table, p, labels);
-  res.cell_class.resize(k.cls.size());
-  std::transform(k.cls.begin(), k.cls.end(), res.cell_class.begin(),
+  detail::full_resolution_instances(frame, ws.cloud, ws.table, params_, ws.labels, ws, res.instances);
+  res.plane = std::move(ws.primary);
+  res.cloud = std::move(ws.cloud);
+  res.cell_class.resize(ws.cls.size());
+  std::transform(ws.cls.begin(), ws.cls.end(), res.cell_class.begin(),
                  [](CellClass x) { return static_cast<std::uint8_t>(x); });
-  res.cell_strength = std::move(k.strength);
-  res.cell_component = std::move(labels.id);
+  res.cell_strength = std::move(ws.strength);
+  res.cell_component = std::move(ws.labels.id);
+  res.supports = std::move(ws.supports);
   return res;
 }
 

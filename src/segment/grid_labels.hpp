@@ -13,6 +13,8 @@ namespace objrecon::segment::detail {
 
 enum class CellClass : std::uint8_t { Invalid, Plane, Object };
 
+struct Workspace;  // workspace.hpp: the reusable buffers of the steps below.
+
 /// The support surfaces: the reference support's plane (`fit`, normal = up) plus, per cell, the
 /// height of the support beneath the cell over that plane (the reference support's smooth local
 /// offset for a sensor warp or a bent board; the plane of another support).
@@ -55,7 +57,13 @@ struct GridLabels {
 
 struct UnionFind {
   std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  UnionFind() = default;
+  explicit UnionFind(std::size_t n) { reset(n); }
+  /// n singletons, reusing the capacity.
+  void reset(std::size_t n) {
+    parent.resize(n);
+    std::iota(parent.begin(), parent.end(), 0);
+  }
   int find(int x) {
     while (parent[x] != x) {
       parent[x] = parent[parent[x]];
@@ -70,9 +78,9 @@ struct UnionFind {
   }
 };
 
-// Renumbers ids (skipping -1) to 0..n-1 in order of first appearance.
-inline void compact(GridLabels& g) {
-  std::vector<int> map(static_cast<std::size_t>(std::max(g.count, 0)), -1);
+// Renumbers ids (skipping -1) to 0..n-1 in order of first appearance; `map` is scratch.
+inline void compact(GridLabels& g, std::vector<int>& map) {
+  map.assign(static_cast<std::size_t>(std::max(g.count, 0)), -1);
   int next = 0;
   for (int& x : g.id) {
     if (x < 0) continue;
@@ -81,6 +89,10 @@ inline void compact(GridLabels& g) {
     x = m;
   }
   g.count = next;
+}
+inline void compact(GridLabels& g) {
+  std::vector<int> map;
+  compact(g, map);
 }
 
 // Fraction-th order statistic of v (v is reordered).
@@ -116,40 +128,41 @@ inline int neighbours4(std::size_t i, std::size_t w, std::uint8_t flags, std::si
 /// Watershed on the boundary strength: seeds are depth-continuous regions of object cells with
 /// strength < seed_level (at least min_seed_cells); the other object cells join the seed that
 /// floods them first in increasing strength. Cells no seed reaches form regions of their own.
-[[nodiscard]] GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls,
-                                           const std::vector<float>& strength, const GeometricParams& p);
+/// The regions go to ws.labels.
+void watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
+                       const GeometricParams& p, Workspace& ws);
 /// Merges adjacent regions whose depth-continuous shared border has mean strength < merge_level.
 void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
-                   const GeometricParams& p, GridLabels& labels);
+                   const GeometricParams& p, GridLabels& labels, Workspace& ws);
 /// Drops components that are too small (GeometricParams::min_pixels_at their mean depth), not
 /// standing on a support (hull, base and top heights; the support beneath most cells first, then
 /// one hidden under the component, see occluded_support_reach) or furniture; renumbers the
 /// rest.
-void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels);
+void filter_components(const OrganizedCloud& c, const Table& table, const GeometricParams& p, GridLabels& labels,
+                       Workspace& ws);
 /// Components (of those with check[l]) that are furniture or background, standing on support
 /// support[l]: they span supports, are thin and tall, or are large planar segments (see
-/// GeometricParams).
-[[nodiscard]] std::vector<char> furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p,
-                                          const GridLabels& labels, const std::vector<std::size_t>& support,
-                                          const std::vector<char>& check);
+/// GeometricParams); the answer (1 = furniture, per component) goes to ws.out.
+void furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p, const GridLabels& labels,
+               const std::vector<std::size_t>& support, const std::vector<char>& check, Workspace& ws);
 /// Merges a container's inside B into its outside A: B rests on no table cell (at most
 /// cavity_max_plane_contact of its perimeter touches the table at B's depth), A is B's main
 /// neighbour (also across up to 4 cells without depth or component) and lies in front of B along
 /// their border, the tops are level (cavity_rim_tol) and B's top is as wide (cavity_min_rim_ratio).
 void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, const Table& table,
-                    const GeometricParams& p, GridLabels& labels);
+                    const GeometricParams& p, GridLabels& labels, Workspace& ws);
 /// Colour watershed into the cells without depth (up to invalid_reach steps): each is claimed by
 /// the neighbouring component, or by the background (table, unlabelled cells), whose colour
 /// (`colour`, per cell) is closest.
 void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<Eigen::Vector3f>& colour,
-                   const GeometricParams& p, GridLabels& labels);
+                   const GeometricParams& p, GridLabels& labels, Workspace& ws);
 /// Gives each component the non-plane, unlabelled cells it encloses, and the components it
 /// encloses that are nowhere in front of it (by more than the depth jump `jump`).
-void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels);
+void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels, Workspace& ws);
 /// Full-resolution masks: interior pixels copy their cell, border pixels pick the neighbouring
-/// component of closest depth (or none). Sorted by decreasing score.
-[[nodiscard]] std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c,
-                                                              const Table& table, const GeometricParams& p,
-                                                              const GridLabels& labels);
+/// component of closest depth (or none). Sorted by decreasing score, into `out` (its masks and
+/// those of earlier frames, kept in ws, are reused).
+void full_resolution_instances(const Frame& f, const OrganizedCloud& c, const Table& table, const GeometricParams& p,
+                               const GridLabels& labels, Workspace& ws, std::vector<Instance>& out);
 
 }  // namespace objrecon::segment::detail

@@ -5,6 +5,7 @@
 #include "grid_labels.hpp"
 #include "objrecon/core/camera.hpp"
 #include "parallel.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
@@ -41,11 +42,18 @@ int border_label(const Frame& f, const OrganizedCloud& c, const Table& table, co
 
 }  // namespace
 
-std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedCloud& c, const Table& table,
-                                                const GeometricParams& p, const GridLabels& g) {
+void full_resolution_instances(const Frame& f, const OrganizedCloud& c, const Table& table, const GeometricParams& p,
+                               const GridLabels& g, Workspace& ws, std::vector<Instance>& kept) {
   const int W = f.depth.width, H = f.depth.height, s = c.step, cw = c.width, ch = c.height;
+  // The masks of the previous results and candidates are reused.
+  for (Instance& x : kept) {
+    if (!x.mask.data.empty()) ws.spare.push_back(std::move(x.mask));
+  }
+  kept.clear();
   // Cells whose 3x3 neighbourhood holds one label are interior; the others need per-pixel work.
-  std::vector<std::uint8_t> hsame(c.size()), uniform(c.size());
+  std::vector<std::uint8_t>&hsame = ws.hsame, &uniform = ws.uniform;
+  hsame.resize(c.size());
+  uniform.resize(c.size());
   for (int v = 0; v < ch; ++v) {
     for (int u = 0; u < cw; ++u) {
       const std::size_t i = c.index(u, v);
@@ -62,9 +70,13 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
   // Candidate instances: components whose cells could cover min_pixels (a border can add at
   // most one ring of cells). Their grid boxes, grown by one cell, bound their pixels.
   const auto nl = static_cast<std::size_t>(g.count);
-  std::vector<BBox> cell_box(nl, BBox{cw, ch, 0, 0});
-  std::vector<std::size_t> cells(nl, 0);
-  std::vector<double> zsum(nl, 0.0), nz(nl, 0.0);  // Depths of the valid cells, for min_pixels_at.
+  std::vector<BBox>& cell_box = ws.cell_box;
+  cell_box.assign(nl, BBox{cw, ch, 0, 0});
+  std::vector<std::size_t>& cells = ws.votes;
+  cells.assign(nl, 0);
+  std::vector<double>&zsum = ws.zsum, &nz = ws.nz;  // Depths of the valid cells, for min_pixels_at.
+  zsum.assign(nl, 0.0);
+  nz.assign(nl, 0.0);
   for (int v = 0; v < ch; ++v) {
     for (int u = 0; u < cw; ++u) {
       const int l = g.id[c.index(u, v)];
@@ -78,18 +90,32 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
       ++cells[static_cast<std::size_t>(l)];
     }
   }
-  std::vector<int> slot(nl, -1);
-  std::vector<double> min_px(nl, 0.0);
-  std::vector<Instance> cand;
+  std::vector<int>& slot = ws.size;
+  slot.assign(nl, -1);
+  std::vector<double>& min_px = ws.min_px;
+  min_px.assign(nl, 0.0);
+  std::vector<Instance>& cand = ws.cand;
+  for (Instance& x : cand) {
+    if (!x.mask.data.empty()) ws.spare.push_back(std::move(x.mask));
+  }
+  std::size_t ncand = 0;
   const std::size_t cell_px = static_cast<std::size_t>(s) * static_cast<std::size_t>(s);
   for (std::size_t l = 0; l < nl; ++l) {
     const BBox& cb = cell_box[l];
     const auto ring = static_cast<std::size_t>(2 * (cb.width() + cb.height()) + 4);
     min_px[l] = p.min_pixels_at(nz[l] > 0.0 ? zsum[l] / nz[l] : 0.0);
     if (static_cast<double>((cells[l] + ring) * cell_px) < min_px[l]) continue;
-    slot[l] = static_cast<int>(cand.size());
-    cand.emplace_back();
-    cand.back().mask = MaskImage(W, H, 0);
+    slot[l] = static_cast<int>(ncand);
+    if (cand.size() <= ncand) cand.resize(ncand + 1);
+    Instance& x = cand[ncand++];
+    x = Instance{};
+    if (!ws.spare.empty()) {
+      x.mask = std::move(ws.spare.back());
+      ws.spare.pop_back();
+    }
+    x.mask.width = W;
+    x.mask.height = H;
+    x.mask.data.assign(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
   }
   // Per-pixel labels, one cell block at a time, written into the candidates' masks.
   parallel_rows(ch, p.threads, [&](int b, int e) {
@@ -109,7 +135,6 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
       }
     }
   });
-  std::vector<Instance> kept;
   const double ref = 4.0 * static_cast<double>(p.min_pixels);
   for (std::size_t l = 0; l < nl; ++l) {
     if (slot[l] < 0) continue;
@@ -137,8 +162,10 @@ std::vector<Instance> full_resolution_instances(const Frame& f, const OrganizedC
     inst.score = static_cast<float>(static_cast<double>(valid) / a * std::min(1.0, a / ref));
     kept.push_back(std::move(inst));
   }
-  std::stable_sort(kept.begin(), kept.end(), [](const Instance& a, const Instance& b) { return a.score > b.score; });
-  return kept;
+  // Stable insertion sort by decreasing score (few instances; std::stable_sort would allocate).
+  for (std::size_t i = 1; i < kept.size(); ++i) {
+    for (std::size_t j = i; j > 0 && kept[j].score > kept[j - 1].score; --j) std::swap(kept[j], kept[j - 1]);
+  }
 }
 
 }  // namespace objrecon::segment::detail

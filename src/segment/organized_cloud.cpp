@@ -7,6 +7,7 @@
 
 #include "objrecon/core/camera.hpp"
 #include "parallel.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment {
 
@@ -65,6 +66,14 @@ void CloudParams::validate() const {
 }
 
 OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, int threads) {
+  OrganizedCloud c;
+  detail::CloudScratch s;
+  detail::make_organized_cloud_into(frame, p, threads, c, s);
+  return c;
+}
+
+void detail::make_organized_cloud_into(const Frame& frame, const CloudParams& p, int threads, OrganizedCloud& c,
+                                       CloudScratch& scratch) {
   p.validate();
   if (threads < 1) throw std::invalid_argument("make_organized_cloud: threads must be >= 1");
   if (frame.depth.empty()) throw std::invalid_argument("make_organized_cloud: " + frame.source + ": empty depth image");
@@ -73,7 +82,6 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
   }
   frame.intrinsics.validate();
   const int W = frame.depth.width, H = frame.depth.height, s = p.step;
-  OrganizedCloud c;
   c.step = s;
   c.width = (W + s - 1) / s;
   c.height = (H + s - 1) / s;
@@ -82,15 +90,22 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
   c.points.assign(n, Eigen::Vector3f::Zero());
   c.normals.assign(n, Eigen::Vector3f::Zero());
   c.colors.assign(n, Eigen::Vector3f::Zero());
-  std::vector<float> inv(n, 0.0f), inv_s(n, 0.0f);  // Inverse depth (disparity-like), 0 = none.
-  std::vector<Eigen::Vector3f> sp(n);                 // Smoothed points (where inv_s != 0).
+  std::vector<float>& inv = scratch.inv;  // Inverse depth (disparity-like), 0 = none.
+  std::vector<float>& inv_s = scratch.inv_s;
+  inv.assign(n, 0.0f);
+  inv_s.assign(n, 0.0f);
+  std::vector<Eigen::Vector3f>& sp = scratch.sp;  // Smoothed points (where inv_s != 0).
+  sp.resize(n);
   const float jump = p.depth_jump_at_1m;  // |1/za - 1/zb| <= jump  <=>  depth_continuous().
   // Eq. (1) inverted: the unit-depth ray is affine in (u, v), so three calls give all block centres.
   const Eigen::Vector3d r00 = pixel_ray(frame.intrinsics, 0.0, 0.0);
   const Eigen::Vector3f ru = (pixel_ray(frame.intrinsics, 1.0, 0.0) - r00).cast<float>();
   const Eigen::Vector3f rv = (pixel_ray(frame.intrinsics, 0.0, 1.0) - r00).cast<float>();
   const Eigen::Vector3f r0 = r00.cast<float>();
-  std::vector<float> ucen(static_cast<std::size_t>(cw)), vcen(static_cast<std::size_t>(ch));  // Block centres.
+  std::vector<float>& ucen = scratch.ucen;  // Block centres.
+  std::vector<float>& vcen = scratch.vcen;
+  ucen.resize(static_cast<std::size_t>(cw));
+  vcen.resize(static_cast<std::size_t>(ch));
   for (int U = 0; U < cw; ++U) ucen[static_cast<std::size_t>(U)] = 0.5f * static_cast<float>(U * s + std::min(U * s + s, W) - 1);
   for (int V = 0; V < ch; ++V) vcen[static_cast<std::size_t>(V)] = 0.5f * static_cast<float>(V * s + std::min(V * s + s, H) - 1);
 
@@ -184,7 +199,6 @@ OrganizedCloud make_organized_cloud(const Frame& frame, const CloudParams& p, in
       }
     }
   });
-  return c;
 }
 
 }  // namespace objrecon::segment

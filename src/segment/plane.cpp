@@ -7,6 +7,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "workspace.hpp"
+
 namespace objrecon::segment {
 
 void PlaneParams::validate() const {
@@ -42,11 +44,7 @@ double PlaneFit::hull_depth(const Eigen::Vector2d& q) const {
 
 namespace {
 
-// A cell prepared for scoring: point, normal and inlier tolerance, in float.
-struct Sample {
-  Eigen::Vector3f x, n;
-  float tol;
-};
+using Sample = detail::PlaneSample;
 
 struct PlaneF {
   Eigen::Vector3f n;
@@ -93,16 +91,19 @@ bool refit(const std::vector<Sample>& samples, float cos_tol, PlaneF& pl) {
   return true;
 }
 
-// Andrew's monotone chain; counter-clockwise, no collinear points.
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
+// Andrew's monotone chain into `h`; counter-clockwise, no collinear points. Sorts `pts`.
+void convex_hull(std::vector<Eigen::Vector2d>& pts, std::vector<Eigen::Vector2d>& h) {
   std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
-  if (pts.size() < 3) return pts;
+  if (pts.size() < 3) {
+    h.assign(pts.begin(), pts.end());
+    return;
+  }
   auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
   };
-  std::vector<Eigen::Vector2d> h(2 * pts.size());
+  h.resize(2 * pts.size());
   std::size_t k = 0;
   for (const auto& p : pts) {
     while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0.0) --k;
@@ -113,13 +114,11 @@ std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
     h[k++] = pts[i];
   }
   h.resize(k - 1);
-  return h;
 }
 
-}  // namespace
-
-std::vector<Eigen::Vector2d> inlier_hull(const OrganizedCloud& c, const PlaneFit& fit) {
-  std::vector<Eigen::Vector2d> pts;
+// The inlier hull of `fit` into fit.hull; pts is scratch.
+void inlier_hull_into(const OrganizedCloud& c, PlaneFit& fit, std::vector<Eigen::Vector2d>& pts) {
+  pts.clear();
   for (int v = 0; v < c.height; ++v) {
     int first = -1, last = -1;
     for (int u = 0; u < c.width; ++u) {
@@ -131,29 +130,71 @@ std::vector<Eigen::Vector2d> inlier_hull(const OrganizedCloud& c, const PlaneFit
     pts.push_back(fit.to_plane(c.points[c.index(first, v)].cast<double>()));
     if (last != first) pts.push_back(fit.to_plane(c.points[c.index(last, v)].cast<double>()));
   }
-  return convex_hull(std::move(pts));
+  convex_hull(pts, fit.hull);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> inlier_hull(const OrganizedCloud& c, const PlaneFit& fit) {
+  PlaneFit f;
+  f.inliers = fit.inliers;
+  f.origin = fit.origin;
+  f.e1 = fit.e1;
+  f.e2 = fit.e2;
+  std::vector<Eigen::Vector2d> pts;
+  inlier_hull_into(c, f, pts);
+  return f.hull;
+}
+
+void detail::inlier_hull_of(const OrganizedCloud& c, PlaneFit& fit, std::vector<Eigen::Vector2d>& pts) {
+  inlier_hull_into(c, fit, pts);
 }
 
 PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
-  return fit_support_plane(c, p, std::vector<std::uint8_t>(c.size(), 0));
+  PlaneFit fit;
+  detail::PlaneScratch s;
+  detail::fit_support_plane_into(c, p, nullptr, fit, s);
+  return fit;
 }
 
 PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const std::vector<std::uint8_t>& exclude) {
-  p.validate();
   if (exclude.size() != c.size()) throw std::invalid_argument("fit_support_plane: exclude mask size differs from the cloud");
   PlaneFit fit;
+  detail::PlaneScratch s;
+  detail::fit_support_plane_into(c, p, &exclude, fit, s);
+  return fit;
+}
+
+void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& p,
+                                    const std::vector<std::uint8_t>* exclude_mask, PlaneFit& fit, PlaneScratch& scratch) {
+  p.validate();
+  if (exclude_mask && exclude_mask->size() != c.size()) {
+    throw std::invalid_argument("fit_support_plane: exclude mask size differs from the cloud");
+  }
+  fit.found = false;
+  fit.plane = Plane{};
+  fit.inlier_count = 0;
+  fit.rms = 0.0;
+  fit.origin = Eigen::Vector3d::Zero();
+  fit.e1 = Eigen::Vector3d::UnitX();
+  fit.e2 = Eigen::Vector3d::UnitY();
+  fit.hull.clear();
   fit.inliers.assign(c.size(), 0);
   // Scoring set (an even subsample of the cells with normals) and refit set (every third cell
   // in both directions).
-  auto usable = [&](std::size_t i) { return exclude[i] == 0 && c.valid(i) && c.has_normal(i); };
+  const std::uint8_t* exclude = exclude_mask ? exclude_mask->data() : nullptr;
+  auto usable = [&](std::size_t i) { return (!exclude || exclude[i] == 0) && c.valid(i) && c.has_normal(i); };
   auto sample = [&](std::size_t i) {
     return Sample{c.points[i], c.normals[i], static_cast<float>(plane_tolerance(p, c.points[i].z()))};
   };
   std::size_t ncand = 0;
   for (std::size_t i = 0; i < c.size(); ++i) ncand += usable(i);
-  if (ncand < 3) return fit;
+  if (ncand < 3) return;
   const std::size_t stride = std::max<std::size_t>(1, ncand / p.eval_points);
-  std::vector<Sample> eval, sub;
+  std::vector<Sample>& eval = scratch.eval;
+  std::vector<Sample>& sub = scratch.sub;
+  eval.clear();
+  sub.clear();
   eval.reserve(ncand / stride + 1);
   sub.reserve(ncand / 9 + c.width);
   std::size_t k = 0;
@@ -193,7 +234,7 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const 
       needed = std::log(1.0 - p.confidence) / std::log(miss);
     }
   }
-  if (static_cast<double>(best_score) < p.min_inlier_fraction * static_cast<double>(eval.size())) return fit;
+  if (static_cast<double>(best_score) < p.min_inlier_fraction * static_cast<double>(eval.size())) return;
   PlaneF pl = best;
   for (int r = 0; r < p.refine_iterations; ++r) {
     if (!refit(sub, cos_tol, pl)) break;
@@ -214,7 +255,9 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const 
   }
   if (fit.inlier_count < 3 ||
       static_cast<double>(fit.inlier_count) < p.min_inlier_fraction * static_cast<double>(ncand)) {
-    return PlaneFit{false, {}, std::vector<std::uint8_t>(c.size(), 0), 0, 0.0, {}, {}, {}, {}};
+    fit.inliers.assign(c.size(), 0);
+    fit.inlier_count = 0;
+    return;
   }
   fit.found = true;
   fit.plane.n = pl.n.cast<double>().normalized();
@@ -227,8 +270,7 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const 
   const Eigen::Vector3d ref = std::abs(P.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   fit.e1 = P.n.cross(ref).normalized();
   fit.e2 = P.n.cross(fit.e1);
-  fit.hull = inlier_hull(c, fit);
-  return fit;
+  inlier_hull_into(c, fit, scratch.hull_pts);
 }
 
 }  // namespace objrecon::segment

@@ -5,6 +5,7 @@
 #include <unordered_map>
 
 #include "grid_labels.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
@@ -20,8 +21,8 @@ float link_strength(const OrganizedCloud& c, const std::vector<float>& strength,
 
 }  // namespace
 
-GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls,
-                             const std::vector<float>& strength, const GeometricParams& p) {
+void watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
+                       const GeometricParams& p, Workspace& ws) {
   const std::size_t n = c.size();
   const float jump = p.cloud.depth_jump_at_1m;
   const auto seed_level = static_cast<float>(p.seed_level);
@@ -30,7 +31,8 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
     return cls[b] == CellClass::Object && depth_continuous(c.points[a].z(), c.points[b].z(), jump);
   };
   // Seeds: cells of low strength joined by links of low strength.
-  UnionFind uf(n);
+  UnionFind& uf = ws.uf;
+  uf.reset(n);
   auto is_seed = [&](std::size_t i) { return cls[i] == CellClass::Object && strength[i] < seed_level; };
   auto seed_link = [&](std::size_t a, std::size_t b) {
     return is_seed(b) && link_strength(c, strength, a, b, jump) < seed_level;
@@ -44,12 +46,14 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
       if (v + 1 < c.height && seed_link(i, d)) uf.unite(static_cast<int>(i), static_cast<int>(d));
     }
   }
-  std::vector<int> size(n, 0);
+  std::vector<int>& size = ws.size;
+  size.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (is_seed(i)) ++size[static_cast<std::size_t>(uf.find(static_cast<int>(i)))];
   }
-  GridLabels g;
+  GridLabels& g = ws.labels;
   g.id.assign(n, -1);
+  g.count = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!is_seed(i)) continue;
     const int root = uf.find(static_cast<int>(i));
@@ -63,9 +67,12 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
     const float x = link_strength(c, strength, i, j, jump);
     return std::min(kLevels - 1, static_cast<int>(x * (static_cast<float>(kLevels) / kMax)));
   };
-  std::vector<std::vector<std::size_t>> bucket(kLevels);
-  std::vector<int> from(n, -1);  // Label offered to a queued cell.
-  const std::vector<std::uint8_t> edges = edge_flags(w, c.height);
+  std::vector<std::vector<std::size_t>>& bucket = ws.bucket;
+  bucket.resize(kLevels);
+  for (auto& q : bucket) q.clear();
+  std::vector<int>& from = ws.from;  // Label offered to a queued cell.
+  from.assign(n, -1);
+  const std::vector<std::uint8_t>& edges = ws.edge_flags_for(w, c.height);
   auto offer = [&](std::size_t i, int cur) {
     std::size_t nb[4];
     const int nn = neighbours4(i, static_cast<std::size_t>(w), edges[i], nb);
@@ -90,7 +97,8 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
     }
   }
   // Object cells no seed reached: regions of their own.
-  UnionFind rest(n);
+  UnionFind& rest = ws.uf2;
+  rest.reset(n);
   auto orphan = [&](std::size_t i) { return cls[i] == CellClass::Object && g.id[i] < 0; };
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < w; ++u) {
@@ -105,12 +113,11 @@ GridLabels watershed_regions(const OrganizedCloud& c, const std::vector<CellClas
     if (orphan(i)) g.id[i] = rest.find(static_cast<int>(i));
   }
   g.count = static_cast<int>(n);
-  compact(g);
-  return g;
+  compact(g, ws.map);
 }
 
 void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<float>& strength,
-                   const GeometricParams& p, GridLabels& labels) {
+                   const GeometricParams& p, GridLabels& labels, Workspace& ws) {
   (void)cls;
   const float jump = p.cloud.depth_jump_at_1m;
   const auto nl = static_cast<std::size_t>(labels.count);
@@ -227,7 +234,7 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
   for (int& x : labels.id) {
     if (x >= 0) x = uf.find(x);
   }
-  compact(labels);
+  compact(labels, ws.map);
 }
 
 }  // namespace objrecon::segment::detail

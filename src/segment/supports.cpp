@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "workspace.hpp"
+
 namespace objrecon::segment {
 
 void SupportParams::validate() const {
@@ -26,15 +28,20 @@ double cell_area(const OrganizedCloud& c, std::size_t i, double cell_angle) {
   return side * side / std::max(0.2, cosine);
 }
 
-std::optional<Eigen::Vector3d> estimate_up(const std::vector<PlaneFit>& planes, const SupportParams& p) {
+namespace {
+
+// estimate_up over planes[0, n).
+std::optional<Eigen::Vector3d> estimate_up_of(const PlaneFit* planes, std::size_t n, const SupportParams& p) {
   const double cos_par = std::cos(p.parallel_deg * M_PI / 180.0);
   double best_score = -1.0;
   std::optional<Eigen::Vector3d> best;
-  for (const PlaneFit& a : planes) {
+  for (std::size_t ia = 0; ia < n; ++ia) {
+    const PlaneFit& a = planes[ia];
     if (!a.found) continue;
     double score = 0.0;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (const PlaneFit& b : planes) {
+    for (std::size_t ib = 0; ib < n; ++ib) {
+      const PlaneFit& b = planes[ib];
       if (!b.found) continue;
       const double cs = a.plane.n.dot(b.plane.n);
       if (std::abs(cs) < cos_par) continue;
@@ -50,10 +57,16 @@ std::optional<Eigen::Vector3d> estimate_up(const std::vector<PlaneFit>& planes, 
   return best;
 }
 
+}  // namespace
+
+std::optional<Eigen::Vector3d> estimate_up(const std::vector<PlaneFit>& planes, const SupportParams& p) {
+  return estimate_up_of(planes.data(), planes.size(), p);
+}
+
 namespace {
 
 // Plane n = up at height h with the given inliers: origin, axes, RMS and hull.
-void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Support& s) {
+void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Support& s, std::vector<Eigen::Vector2d>& pts) {
   s.height = h;
   s.fit.plane.n = up;
   s.fit.plane.d = -h;  // The camera above the support: d > 0 when h < 0.
@@ -76,16 +89,20 @@ void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Suppor
   const Eigen::Vector3d ref = std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   s.fit.e1 = up.cross(ref).normalized();
   s.fit.e2 = up.cross(s.fit.e1);
-  s.fit.hull = inlier_hull(c, s.fit);
+  detail::inlier_hull_of(c, s.fit, pts);
 }
 
 // The up-facing cells within the plane tolerance of height h0 (refined once to their mean),
 // split into 8-connected patches (a desk and a chair seat at one height are two supports); the
 // patches of at least min_area m^2.
-std::vector<Support> supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen::Vector3d& up,
-                                 double h0, double min_area, const std::vector<std::uint8_t>& candidate,
-                                 const std::vector<double>& area) {
-  std::vector<std::uint8_t> in(c.size(), 0);
+void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen::Vector3d& up, double h0,
+                 double min_area, detail::SupportScratch& sc, std::vector<Eigen::Vector2d>& pts,
+                 std::vector<Support>& out) {
+  out.clear();
+  const std::vector<std::uint8_t>& candidate = sc.candidate;
+  const std::vector<double>& area = sc.area;
+  std::vector<std::uint8_t>& in = sc.in;
+  in.assign(c.size(), 0);
   double h = h0;
   for (int pass = 0; pass < 2; ++pass) {
     double sw = 0.0, sh = 0.0;
@@ -100,9 +117,9 @@ std::vector<Support> supports_at(const OrganizedCloud& c, const PlaneParams& pla
     }
     if (sw > 0.0) h = sh / sw;
   }
-  std::vector<Support> out;
-  std::vector<int> patch(c.size(), -1);
-  std::vector<std::size_t> stack;
+  std::vector<int>& patch = sc.patch;
+  patch.assign(c.size(), -1);
+  std::vector<std::size_t>& stack = sc.stack;
   for (std::size_t seed = 0; seed < c.size(); ++seed) {
     if (!in[seed] || patch[seed] >= 0) continue;
     Support s;
@@ -127,25 +144,46 @@ std::vector<Support> supports_at(const OrganizedCloud& c, const PlaneParams& pla
       }
     }
     if (s.area < min_area) continue;
-    finish(c, up, h, s);
+    finish(c, up, h, s, pts);
     if (s.fit.found) out.push_back(std::move(s));
   }
-  return out;
 }
 
 }  // namespace
 
 Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
                        const PlaneFit& primary, double cell_angle, const std::optional<Eigen::Vector3d>& gravity) {
-  p.validate();
   Supports out;
+  detail::SupportScratch s;
+  detail::PlaneScratch ps;
+  detail::find_supports_into(c, plane, p, primary, cell_angle, gravity, out, s, ps);
+  return out;
+}
+
+void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
+                                const PlaneFit& primary, double cell_angle,
+                                const std::optional<Eigen::Vector3d>& gravity, Supports& out, SupportScratch& sc,
+                                PlaneScratch& ps) {
+  p.validate();
+  out.found = out.from_imu = false;
+  out.up = -Eigen::Vector3d::UnitY();
+  out.supports.clear();
+  out.reference = 0;
+  out.walls.clear();
   // Planes one after another, for gravity and walls.
-  std::vector<PlaneFit> planes;
+  std::vector<PlaneFit>& planes = sc.planes;
+  std::size_t& np = sc.plane_count;
+  np = 0;
+  auto next_plane = [&]() -> PlaneFit& {
+    if (planes.size() <= np) planes.resize(np + 1);
+    return planes[np++];
+  };
   std::size_t with_normals = 0;
   for (std::size_t i = 0; i < c.size(); ++i) with_normals += c.valid(i) && c.has_normal(i);
   if (primary.found) {
-    planes.push_back(primary);
-    std::vector<std::uint8_t> exclude = primary.inliers;
+    next_plane() = primary;
+    std::vector<std::uint8_t>& exclude = sc.exclude;
+    exclude = primary.inliers;
     for (int k = 1; k < p.max_planes; ++k) {
       std::size_t left = 0;
       for (std::size_t i = 0; i < c.size(); ++i) left += !exclude[i] && c.valid(i) && c.has_normal(i);
@@ -153,10 +191,13 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
       PlaneParams q = plane;
       q.seed = plane.seed + static_cast<std::uint32_t>(k);
       q.min_inlier_fraction = std::min(1.0, p.min_plane_fraction * static_cast<double>(with_normals) / static_cast<double>(left));
-      PlaneFit f = fit_support_plane(c, q, exclude);
-      if (!f.found) break;
+      PlaneFit& f = next_plane();
+      fit_support_plane_into(c, q, &exclude, f, ps);
+      if (!f.found) {
+        --np;
+        break;
+      }
       for (std::size_t i = 0; i < c.size(); ++i) exclude[i] |= f.inliers[i];
-      planes.push_back(std::move(f));
     }
   }
   std::optional<Eigen::Vector3d> up;
@@ -164,16 +205,20 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
     up = -gravity->normalized();
     out.from_imu = true;
   } else {
-    up = estimate_up(planes, p);
+    up = estimate_up_of(planes.data(), np, p);
   }
-  if (!up) return out;
+  if (!up) return;
   out.up = *up;
   const double cos_par = std::cos(p.parallel_deg * M_PI / 180.0);
   const auto cos_normal = std::cos(plane.normal_tol_deg * M_PI / 180.0);
 
   // Height histogram of the up-facing cells, by area.
-  std::vector<std::uint8_t> candidate(c.size(), 0);
-  std::vector<double> area(c.size(), 0.0), height(c.size(), 0.0);
+  std::vector<std::uint8_t>& candidate = sc.candidate;
+  std::vector<double>& area = sc.area;
+  std::vector<double>& height = sc.height;
+  candidate.assign(c.size(), 0);
+  area.assign(c.size(), 0.0);
+  height.assign(c.size(), 0.0);
   double lo = 1e9, hi = -1e9;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!c.valid(i) || !c.has_normal(i) || c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
@@ -183,14 +228,18 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
     lo = std::min(lo, height[i]);
     hi = std::max(hi, height[i]);
   }
-  if (lo > hi) return out;
+  if (lo > hi) return;
   const auto bins = static_cast<std::size_t>((hi - lo) / p.height_bin) + 1;
-  std::vector<double> hist(bins + 2, 0.0), smooth(bins + 2, 0.0);
+  std::vector<double>& hist = sc.hist;
+  std::vector<double>& smooth = sc.smooth;
+  hist.assign(bins + 2, 0.0);
+  smooth.assign(bins + 2, 0.0);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (candidate[i]) hist[1 + static_cast<std::size_t>((height[i] - lo) / p.height_bin)] += area[i];
   }
   for (std::size_t b = 1; b <= bins; ++b) smooth[b] = 0.25 * hist[b - 1] + 0.5 * hist[b] + 0.25 * hist[b + 1];
-  std::vector<std::size_t> order;
+  std::vector<std::size_t>& order = sc.order;
+  order.clear();
   for (std::size_t b = 1; b <= bins; ++b) {
     if (smooth[b] >= smooth[b - 1] && smooth[b] >= smooth[b + 1] && smooth[b] > 0.0) order.push_back(b);
   }
@@ -206,7 +255,8 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
     bool near = false;
     for (const double t : heights) near = near || std::abs(t - h0) < p.min_support_gap;
     if (near) continue;
-    std::vector<Support> found = supports_at(c, plane, out.up, h0, p.min_support_area, candidate, area);
+    std::vector<Support>& found = sc.found;
+    supports_at(c, plane, out.up, h0, p.min_support_area, sc, ps.hull_pts, found);
     if (found.empty()) continue;
     const double h = found.front().height;
     near = false;
@@ -249,13 +299,13 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
   }
   // Walls: the large planes perpendicular to up.
   const double sin_par = std::sin(p.parallel_deg * M_PI / 180.0);
-  for (const PlaneFit& f : planes) {
+  for (std::size_t k = 0; k < np; ++k) {
+    const PlaneFit& f = planes[k];
     if (std::abs(f.plane.n.dot(out.up)) > sin_par) continue;
     double a = 0.0;
     for (std::size_t i = 0; i < c.size(); ++i) a += f.inliers[i] ? cell_area(c, i, cell_angle) : 0.0;
     if (a >= p.min_wall_area) out.walls.push_back(f);
   }
-  return out;
 }
 
 }  // namespace objrecon::segment

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "grid_labels.hpp"
+#include "workspace.hpp"
 
 namespace objrecon::segment::detail {
 
@@ -10,12 +11,16 @@ namespace {
 
 // Mean of `value` over the cells with use = 1 in a (2r+1)^2 window (separable box sums of the
 // weighted values and of the weights); `fallback` where the window holds none.
-std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const std::vector<std::uint8_t>& use,
-                            int r, float fallback) {
+void box_mean(int w, int h, const std::vector<float>& value, const std::vector<std::uint8_t>& use, int r,
+              float fallback, std::vector<float>& out, TableScratch& sc) {
   const auto W = static_cast<std::size_t>(w);
   const std::size_t n = W * static_cast<std::size_t>(h);
   // Row prefix sums (one extra column), then the horizontal window sums.
-  std::vector<float> hs(n), hn(n), ps(W + 1), pn(W + 1);
+  std::vector<float>&hs = sc.hs, &hn = sc.hn, &ps = sc.ps, &pn = sc.pn;
+  hs.resize(n);
+  hn.resize(n);
+  ps.resize(W + 1);
+  pn.resize(W + 1);
   for (int v = 0; v < h; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * W;
     ps[0] = pn[0] = 0.0f;
@@ -31,7 +36,10 @@ std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const
     }
   }
   // Vertical window sums, running down each column.
-  std::vector<float> out(n, fallback), s(W, 0.0f), m(W, 0.0f);
+  std::vector<float>&s = sc.s, &m = sc.m;
+  out.assign(n, fallback);
+  s.assign(W, 0.0f);
+  m.assign(W, 0.0f);
   for (int v = 0; v < std::min(r, h); ++v) {
     for (std::size_t u = 0; u < W; ++u) {
       s[u] += hs[static_cast<std::size_t>(v) * W + u];
@@ -52,13 +60,20 @@ std::vector<float> box_mean(int w, int h, const std::vector<float>& value, const
       if (m[u] > 0.5f) out[static_cast<std::size_t>(v) * W + u] = s[u] / m[u];
     }
   }
-  return out;
 }
 
 }  // namespace
 
 Table make_table(const OrganizedCloud& c, const Supports& s, double cell_angle, const GeometricParams& p) {
   Table t;
+  TableScratch sc;
+  make_table_into(c, s, cell_angle, p, t, sc);
+  return t;
+}
+
+void make_table_into(const OrganizedCloud& c, const Supports& s, double cell_angle, const GeometricParams& p, Table& t,
+                     TableScratch& sc) {
+  t.fit = nullptr;
   t.supports = &s;
   t.cell_angle = cell_angle;
   t.offset.assign(c.size(), 0.0f);
@@ -66,23 +81,25 @@ Table make_table(const OrganizedCloud& c, const Supports& s, double cell_angle, 
   t.support.assign(c.size(), 0);
   t.ref_local.assign(c.size(), 0.0f);
   t.wall.assign(c.size(), 0);
-  if (!s.found) return t;
+  if (!s.found) return;
   const PlaneFit& fit = s.supports[s.reference].fit;
   t.fit = &fit;
-  std::vector<float> dist(c.size(), 0.0f);
+  std::vector<float>& dist = sc.dist;
+  dist.assign(c.size(), 0.0f);
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (c.valid(i)) dist[i] = static_cast<float>(fit.plane.distance(c.points[i].cast<double>()));
   }
   const int r = p.table_window / 2;
-  std::vector<std::uint8_t> use(fit.inliers);
-  t.ref_local = box_mean(c.width, c.height, dist, use, r, 0.0f);
+  std::vector<std::uint8_t>& use = sc.use;
+  use = fit.inliers;
+  box_mean(c.width, c.height, dist, use, r, 0.0f, t.ref_local, sc);
   // Refine without the inliers that the first estimate puts off the table (object bases).
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!use[i]) continue;
     const double z = c.points[i].z();
     use[i] = std::abs(dist[i] - t.ref_local[i]) < p.table_tol_abs + p.table_tol_quad * z * z;
   }
-  t.ref_local = box_mean(c.width, c.height, dist, use, r, 0.0f);
+  box_mean(c.width, c.height, dist, use, r, 0.0f, t.ref_local, sc);
   for (const PlaneFit& w : s.walls) {
     for (std::size_t i = 0; i < c.size(); ++i) t.wall[i] |= w.inliers[i];
   }
@@ -109,7 +126,6 @@ Table make_table(const OrganizedCloud& c, const Supports& s, double cell_angle, 
     }
     t.height[i] = dist[i] - t.offset[i];
   }
-  return t;
 }
 
 }  // namespace objrecon::segment::detail

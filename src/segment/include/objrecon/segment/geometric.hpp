@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -147,18 +148,42 @@ struct GeometricResult {
   std::vector<int> cell_component;  ///< Per cell: final component id, -1 = none.
 };
 
+namespace detail {
+struct Workspace;
+}
+
+/// The per-frame buffers of GeometricSegmenter (grid, planes, tables, labels), reused by
+/// segment_into() from one frame to the next. Opaque; one per calling thread.
+class GeometricWorkspace final : public SegmenterWorkspace {
+ public:
+  GeometricWorkspace();
+  ~GeometricWorkspace() override;
+  GeometricWorkspace(const GeometricWorkspace&) = delete;
+  GeometricWorkspace& operator=(const GeometricWorkspace&) = delete;
+
+ private:
+  friend class GeometricSegmenter;
+  std::unique_ptr<detail::Workspace> ws_;
+};
+
 /// Instances are class_id 0, class_name "object"; score = fraction of the mask with valid depth,
 /// damped for masks under 4 * min_pixels. Needs no training data.
 class GeometricSegmenter final : public InstanceSegmenter {
  public:
   explicit GeometricSegmenter(GeometricParams params = {});
   [[nodiscard]] std::vector<Instance> segment(const Frame& frame) const override;
+  /// A GeometricWorkspace.
+  [[nodiscard]] std::unique_ptr<SegmenterWorkspace> make_workspace() const override;
+  /// segment() reusing `workspace` (a GeometricWorkspace, or nullptr) and the masks of `out`;
+  /// throws std::invalid_argument for another segmenter's workspace.
+  void segment_into(const Frame& frame, SegmenterWorkspace* workspace, std::vector<Instance>& out) const override;
   /// segment() with its intermediate results.
   [[nodiscard]] GeometricResult segment_detailed(const Frame& frame) const;
   [[nodiscard]] std::string name() const override { return "geometric"; }
   [[nodiscard]] const GeometricParams& params() const { return params_; }
 
  private:
+  void run(const Frame& frame, detail::Workspace& ws) const;  // Everything before the masks.
   GeometricParams params_;
 };
 
