@@ -55,6 +55,24 @@ void BM_GeometricSegmenter(benchmark::State& st) {
 }
 BENCHMARK(BM_GeometricSegmenter)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same with a workspace and result vector reused from frame to frame (as `objrecon run` does).
+void BM_GeometricSegmenterReuse(benchmark::State& st) {
+  OBJRECON_NEED_DATA(st);
+  objrecon::segment::GeometricParams p;
+  p.threads = static_cast<int>(st.range(0));
+  const objrecon::segment::GeometricSegmenter seg(p);
+  const auto ws = seg.make_workspace();
+  std::vector<objrecon::Instance> inst;
+  std::size_t n = 0;
+  for (auto _ : st) {
+    seg.segment_into(d->frame, ws.get(), inst);
+    n += inst.size();
+    benchmark::DoNotOptimize(inst);
+  }
+  st.counters["instances"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_GeometricSegmenterReuse)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_OrganizedCloud(benchmark::State& st) {
   OBJRECON_NEED_DATA(st);
   const objrecon::segment::CloudParams p;

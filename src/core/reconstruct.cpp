@@ -56,34 +56,45 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
                                 const ReconstructParams& params) {
   FrameReconstruction out;
   out.instances = LabelImage(frame.depth.width, frame.depth.height, 0);
-  // Final masks; the earlier instance keeps overlapping pixels.
-  std::vector<Instance> owned;
+  // Final masks; the earlier instance keeps overlapping pixels. An instance that loses no pixel
+  // and has its tight box is used as given; the others are copied and trimmed.
+  std::vector<const Instance*> owned;
   owned.reserve(instances.size());
+  std::vector<Instance> copies(instances.size());  // Sized once: the pointers into it stay valid.
+  std::size_t ncopies = 0;
   for (const auto& inst : instances) {
     if (!inst.mask.same_size(frame.depth))
       throw std::invalid_argument("reconstruct: an instance mask differs in size from the frame");
     const BBox box = inst.box.empty() ? mask_bbox(inst.mask) : inst.box;
-    Instance m = inst;
-    std::size_t area = 0;
+    std::size_t area = 0, taken = 0;
     for (int v = box.v0; v < box.v1; ++v)
       for (int u = box.u0; u < box.u1; ++u) {
-        const std::size_t i = m.mask.index(u, v);
-        if (!m.mask.data[i]) continue;
-        if (out.instances.data[i] == 0) {
-          ++area;
-        } else {
-          m.mask.data[i] = 0;  // owned by an earlier instance
-        }
+        const std::size_t i = inst.mask.index(u, v);
+        if (!inst.mask.data[i]) continue;
+        ++(out.instances.data[i] == 0 ? area : taken);
       }
     if (area < params.min_mask_pixels) continue;
     const auto id = static_cast<std::uint16_t>(owned.size() + 1);
+    const BBox tight = mask_bbox(inst.mask, box);
+    const Instance* m = &inst;
+    if (taken > 0 || tight.u0 != inst.box.u0 || tight.v0 != inst.box.v0 || tight.u1 != inst.box.u1 ||
+        tight.v1 != inst.box.v1) {
+      Instance& c = copies[ncopies++];
+      c = inst;
+      for (int v = box.v0; v < box.v1; ++v)
+        for (int u = box.u0; u < box.u1; ++u) {
+          const std::size_t i = c.mask.index(u, v);
+          if (c.mask.data[i] && out.instances.data[i] != 0) c.mask.data[i] = 0;  // owned by an earlier instance
+        }
+      c.box = mask_bbox(c.mask, box);
+      m = &c;
+    }
     for (int v = box.v0; v < box.v1; ++v)
       for (int u = box.u0; u < box.u1; ++u) {
-        const std::size_t i = m.mask.index(u, v);
-        if (m.mask.data[i]) out.instances.data[i] = id;
+        const std::size_t i = m->mask.index(u, v);
+        if (m->mask.data[i]) out.instances.data[i] = id;
       }
-    m.box = mask_bbox(m.mask, box);
-    owned.push_back(std::move(m));
+    owned.push_back(m);
   }
   out.objects.resize(owned.size());
   std::vector<VjtrResult> vj(owned.size());
@@ -92,20 +103,24 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   std::vector<DepthEstimate> est;
   if (params.vjtr.depth == DepthMode::Learned) {
     if (!params.estimator) throw std::invalid_argument("reconstruct: depth mode 'learned' needs an estimator");
-    if (!owned.empty()) est = params.estimator->estimate(frame, owned);
+    if (!owned.empty()) {
+      std::vector<Instance> all;
+      for (const Instance* m : owned) all.push_back(*m);
+      est = params.estimator->estimate(frame, all);
+    }
     if (est.size() != owned.size())
       throw std::runtime_error("reconstruct: the depth estimator returned " + std::to_string(est.size()) +
                                " estimates for " + std::to_string(owned.size()) + " instances");
   }
   parallel_for(owned.size(), params.threads, [&](std::size_t i) {
-    vj[i] = vjtr(frame, owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
+    vj[i] = vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
   });
   out.vjtr_ms = ms_since(t0);
 
   t0 = Clock::now();
   parallel_for(owned.size(), params.threads, [&](std::size_t i) {
     ObjectReconstruction& o = out.objects[i];
-    const Instance& inst = owned[i];
+    const Instance& inst = *owned[i];
     o.id = static_cast<std::uint16_t>(i + 1);
     o.class_id = inst.class_id;
     o.class_name = inst.class_name;

@@ -19,7 +19,9 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   const float jump = p.cloud.depth_jump_at_1m;
   // Perimeter and table contact of each component; only components (almost) off the table can
   // be a container's inside.
-  std::vector<std::size_t> plane_contact(nl, 0), perimeter(nl, 0);
+  std::vector<std::size_t>&plane_contact = ws.out_cells, &perimeter = ws.links;
+  plane_contact.assign(nl, 0);
+  perimeter.assign(nl, 0);
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = c.index(u, v);
@@ -116,7 +118,9 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
     need[b] = 1;
     need[static_cast<std::size_t>(main_nb[b])] = 1;
   }
-  std::vector<std::vector<float>> heights(nl);
+  std::vector<std::vector<float>>& heights = ws.heights;
+  if (heights.size() < nl) heights.resize(nl);
+  for (auto& x : heights) x.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const int l = labels.id[i];
     if (l >= 0 && need[static_cast<std::size_t>(l)]) heights[static_cast<std::size_t>(l)].push_back(table.height[i]);
@@ -129,7 +133,9 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   // in-plane axis perpendicular to the viewing direction.
   Eigen::Vector3d fwd = Eigen::Vector3d::UnitZ() - fit.plane.n.z() * fit.plane.n;
   const Eigen::Vector3d lateral = fit.plane.n.cross(fwd.normalized());
-  std::vector<std::vector<float>> across(nl);
+  std::vector<std::vector<float>>& across = ws.across;
+  if (across.size() < nl) across.resize(nl);
+  for (auto& x : across) x.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const int l = labels.id[i];
     if (l < 0 || !need[static_cast<std::size_t>(l)]) continue;
@@ -177,10 +183,13 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
     return boxes;
   };
   std::vector<Box> boxes = boxes_of();
-  std::vector<int> order(static_cast<std::size_t>(labels.count));
+  std::vector<int>& order = ws.order;
+  order.resize(static_cast<std::size_t>(labels.count));
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return boxes[static_cast<std::size_t>(a)].cells > boxes[static_cast<std::size_t>(b)].cells;
+  // Decreasing size, ties in increasing id (a stable sort of the increasing ids, without its buffer).
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const std::size_t ca = boxes[static_cast<std::size_t>(a)].cells, cb = boxes[static_cast<std::size_t>(b)].cells;
+    return ca != cb ? ca > cb : a < b;
   });
   std::vector<std::uint8_t>& reached = ws.reached;
   std::vector<int>& stack = ws.int_stack;
@@ -223,7 +232,10 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
     auto inside = [&](int u, int v) { return !reached[static_cast<std::size_t>(v - b.v0) * bw + (u - b.u0)]; };
     // Components wholly inside l that are nowhere in front of it (print on a box, a patch cut off
     // by a crease) belong to l.
-    std::vector<std::size_t> out_cells(static_cast<std::size_t>(labels.count), 0), front(out_cells), links(out_cells);
+    std::vector<std::size_t>&out_cells = ws.out_cells, &front = ws.front_count, &links = ws.links;
+    out_cells.assign(static_cast<std::size_t>(labels.count), 0);
+    front.assign(out_cells.size(), 0);
+    links.assign(out_cells.size(), 0);
     for (int v = b.v0; v <= b.v1; ++v) {
       for (int u = b.u0; u <= b.u1; ++u) {
         const std::size_t i = c.index(u, v);

@@ -1,8 +1,6 @@
 // Watershed regions and their agglomerative merging (private steps, see grid_labels.hpp).
 #include <algorithm>
 #include <cmath>
-#include <queue>
-#include <unordered_map>
 
 #include "grid_labels.hpp"
 #include "workspace.hpp"
@@ -121,11 +119,9 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
   (void)cls;
   const float jump = p.cloud.depth_jump_at_1m;
   const auto nl = static_cast<std::size_t>(labels.count);
-  struct Border {
-    double sum = 0.0;
-    double count = 0.0;
-  };
-  std::vector<std::unordered_map<int, Border>> adj(nl);
+  std::vector<BorderMap>& adj = ws.adj;
+  if (adj.size() < nl) adj.resize(nl);
+  for (auto& m : adj) m.clear();
   auto visit = [&](std::size_t a, std::size_t b) {
     const int la = labels.id[a], lb = labels.id[b];
     if (la < 0 || lb < 0 || la == lb) return;
@@ -146,22 +142,17 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
   // Agglomerative merging, weakest border first; the border of a merged region is the union of
   // its parts' borders, so fragments of one textured object merge before their joint border with
   // a neighbour is judged as a whole.
-  struct Entry {
-    double mean;
-    int a, b;
-    unsigned va, vb;
-    bool operator<(const Entry& o) const {  // For a min-heap on (mean, a, b).
-      if (mean != o.mean) return mean > o.mean;
-      return a != o.a ? a > o.a : b > o.b;
-    }
-  };
-  std::vector<unsigned> version(nl, 0);
-  std::priority_queue<Entry> heap;
+  std::vector<unsigned>& version = ws.version;
+  version.assign(nl, 0);
+  // A min-heap on (mean, a, b), as std::priority_queue keeps it.
+  std::vector<MergeEntry>& heap = ws.heap;
+  heap.clear();
   auto push = [&](int a, int b, const Border& e) {
     const double mean = e.sum / e.count;
     if (mean < p.merge_level) {
-      heap.push({mean, std::min(a, b), std::max(a, b), version[static_cast<std::size_t>(std::min(a, b))],
-                 version[static_cast<std::size_t>(std::max(a, b))]});
+      heap.push_back({mean, std::min(a, b), std::max(a, b), version[static_cast<std::size_t>(std::min(a, b))],
+                      version[static_cast<std::size_t>(std::max(a, b))]});
+      std::push_heap(heap.begin(), heap.end());
     }
   };
   for (std::size_t a = 0; a < nl; ++a) {
@@ -169,11 +160,13 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
       if (static_cast<int>(a) < b) push(static_cast<int>(a), b, e);
     }
   }
-  std::vector<std::size_t> cells(nl, 0);
+  std::vector<std::size_t>& cells = ws.counts;
+  cells.assign(nl, 0);
   for (int x : labels.id) {
     if (x >= 0) ++cells[static_cast<std::size_t>(x)];
   }
-  UnionFind uf(nl);
+  UnionFind& uf = ws.uf;
+  uf.reset(nl);
   // Folds region `gone` into `keep`, joining their borders.
   auto fold = [&](int keep, int gone) {
     auto& ak = adj[static_cast<std::size_t>(keep)];
@@ -196,8 +189,9 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
     ++version[static_cast<std::size_t>(gone)];
   };
   while (!heap.empty()) {
-    const Entry top = heap.top();
-    heap.pop();
+    std::pop_heap(heap.begin(), heap.end());
+    const MergeEntry top = heap.back();
+    heap.pop_back();
     const auto ua = static_cast<std::size_t>(top.a), ub = static_cast<std::size_t>(top.b);
     if (top.va != version[ua] || top.vb != version[ub]) continue;
     // Keep the region with more neighbours; fold the other into it.
@@ -208,14 +202,17 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
   // Regions too small to be kept on their own (a label band on a thin marker, a patch between
   // creases) join the neighbour of weakest mean border, unless depth jumps cut them off all round.
   const double cell_px = static_cast<double>(c.step) * static_cast<double>(c.step);
-  std::vector<int> order;
+  std::vector<int>& order = ws.order;
+  order.clear();
   for (std::size_t r = 0; r < nl; ++r) {
     if (cells[r] > 0 && static_cast<double>(cells[r]) * cell_px < static_cast<double>(p.min_pixels)) {
       order.push_back(static_cast<int>(r));
     }
   }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return cells[static_cast<std::size_t>(a)] < cells[static_cast<std::size_t>(b)];
+  // Increasing size, ties in increasing id (a stable sort of the increasing ids, without its buffer).
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const std::size_t ca = cells[static_cast<std::size_t>(a)], cb = cells[static_cast<std::size_t>(b)];
+    return ca != cb ? ca < cb : a < b;
   });
   for (const int r : order) {
     const auto ur = static_cast<std::size_t>(r);

@@ -46,6 +46,49 @@ struct TableScratch {
   std::vector<std::uint8_t> use;
 };
 
+/// Border evidence between two regions: summed link strength and link count (merge_regions).
+struct Border {
+  double sum = 0.0;
+  double count = 0.0;
+};
+
+/// A region's neighbours and their borders: a small map with linear search (regions have few
+/// neighbours), whose storage is kept from frame to frame.
+struct BorderMap {
+  std::vector<std::pair<int, Border>> v;
+  Border& operator[](int k) {
+    for (auto& e : v) {
+      if (e.first == k) return e.second;
+    }
+    v.emplace_back(k, Border{});
+    return v.back().second;
+  }
+  void erase(int k) {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].first == k) {
+        v.erase(v.begin() + static_cast<std::ptrdiff_t>(i));
+        return;
+      }
+    }
+  }
+  [[nodiscard]] std::size_t size() const { return v.size(); }
+  void clear() { v.clear(); }
+  [[nodiscard]] auto begin() const { return v.begin(); }
+  [[nodiscard]] auto end() const { return v.end(); }
+};
+
+/// A candidate merge of regions a < b with mean border strength `mean`, valid while the regions'
+/// versions are va and vb.
+struct MergeEntry {
+  double mean;
+  int a, b;
+  unsigned va, vb;
+  bool operator<(const MergeEntry& o) const {  // For a min-heap on (mean, a, b).
+    if (mean != o.mean) return mean > o.mean;
+    return a != o.a ? a > o.a : b > o.b;
+  }
+};
+
 struct Workspace {
   int width = 0, height = 0;  ///< Grid size that edges was made for.
   OrganizedCloud cloud;
@@ -72,6 +115,12 @@ struct Workspace {
     std::size_t cell, from;
   };
   std::vector<std::vector<Claim>> items;
+  std::vector<BorderMap> adj;        ///< Per region: its neighbours (merge_regions).
+  std::vector<MergeEntry> heap;
+  std::vector<unsigned> version;
+  std::vector<std::size_t> counts, out_cells, front_count, links;
+  std::vector<std::vector<float>> heights, across;  ///< Per component (merge_occluded).
+  std::vector<int> order;
   std::vector<std::uint8_t> hsame, uniform, reached;
   std::vector<int> int_stack;
   std::vector<std::vector<std::size_t>> cells;  ///< Per component: its cells.
