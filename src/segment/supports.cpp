@@ -99,17 +99,15 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
                  double min_area, detail::SupportScratch& sc, std::vector<Eigen::Vector2d>& pts,
                  std::vector<Support>& out) {
   out.clear();
-  const std::vector<std::uint8_t>& candidate = sc.candidate;
   const std::vector<double>& area = sc.area;
-  std::vector<std::uint8_t>& in = sc.in;
-  in.assign(c.size(), 0);
+  const std::vector<double>& height = sc.height;  // up . x per candidate cell
+  std::vector<std::uint8_t>& in = sc.in;  // All 0 on entry and on return.
   double h = h0;
   for (int pass = 0; pass < 2; ++pass) {
     double sw = 0.0, sh = 0.0;
-    for (std::size_t i = 0; i < c.size(); ++i) {
+    for (const std::size_t i : sc.cand_idx) {
       in[i] = 0;
-      if (!candidate[i]) continue;
-      const double hi = up.dot(c.points[i].cast<double>());
+      const double hi = height[i];
       if (std::abs(hi - h) > plane_tolerance(plane, c.points[i].z())) continue;
       in[i] = 1;
       sw += area[i];
@@ -117,19 +115,19 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
     }
     if (sw > 0.0) h = sh / sw;
   }
-  std::vector<int>& patch = sc.patch;
-  patch.assign(c.size(), -1);
+  std::vector<int>& patch = sc.patch;  // All -1 on entry and on return.
   std::vector<std::size_t>& stack = sc.stack;
-  for (std::size_t seed = 0; seed < c.size(); ++seed) {
+  std::vector<std::size_t>& cells = sc.cells;
+  for (const std::size_t seed : sc.cand_idx) {
     if (!in[seed] || patch[seed] >= 0) continue;
     Support s;
-    s.fit.inliers.assign(c.size(), 0);
+    cells.clear();
     patch[seed] = 0;
     stack.assign(1, seed);
     while (!stack.empty()) {
       const std::size_t i = stack.back();
       stack.pop_back();
-      s.fit.inliers[i] = 1;
+      cells.push_back(i);
       s.area += area[i];
       const int u = static_cast<int>(i % static_cast<std::size_t>(c.width)), v = static_cast<int>(i / static_cast<std::size_t>(c.width));
       for (int dv = -1; dv <= 1; ++dv) {
@@ -144,8 +142,14 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
       }
     }
     if (s.area < min_area) continue;
+    s.fit.inliers.assign(c.size(), 0);
+    for (const std::size_t i : cells) s.fit.inliers[i] = 1;
     finish(c, up, h, s, pts);
     if (s.fit.found) out.push_back(std::move(s));
+  }
+  for (const std::size_t i : sc.cand_idx) {
+    in[i] = 0;
+    patch[i] = -1;
   }
 }
 
@@ -184,9 +188,16 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
     next_plane() = primary;
     std::vector<std::uint8_t>& exclude = sc.exclude;
     exclude = primary.inliers;
+    std::size_t left = 0;
     for (int k = 1; k < p.max_planes; ++k) {
-      std::size_t left = 0;
-      for (std::size_t i = 0; i < c.size(); ++i) left += !exclude[i] && c.valid(i) && c.has_normal(i);
+      // The cells with normals not on a plane yet: counted once after the primary plane; the
+      // inliers of each later plane are such cells.
+      if (k == 1) {
+        left = 0;
+        for (std::size_t i = 0; i < c.size(); ++i) left += !exclude[i] && c.valid(i) && c.has_normal(i);
+      } else {
+        left -= planes[np - 1].inlier_count;
+      }
       if (left < 3) break;
       PlaneParams q = plane;
       q.seed = plane.seed + static_cast<std::uint32_t>(k);
@@ -219,7 +230,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
   candidate.assign(c.size(), 0);
   area.assign(c.size(), 0.0);
   height.assign(c.size(), 0.0);
-  double lo = 1e9, hi = -1e9;
+  double lo = 1e9, hi = -1e9, max_tol = 0.0;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!c.valid(i) || !c.has_normal(i) || c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
     candidate[i] = 1;
@@ -227,8 +238,15 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
     height[i] = out.up.dot(c.points[i].cast<double>());
     lo = std::min(lo, height[i]);
     hi = std::max(hi, height[i]);
+    max_tol = std::max(max_tol, plane_tolerance(plane, c.points[i].z()));
   }
   if (lo > hi) return;
+  sc.cand_idx.clear();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (candidate[i]) sc.cand_idx.push_back(i);
+  }
+  sc.in.assign(c.size(), 0);
+  sc.patch.assign(c.size(), -1);
   const auto bins = static_cast<std::size_t>((hi - lo) / p.height_bin) + 1;
   std::vector<double>& hist = sc.hist;
   std::vector<double>& smooth = sc.smooth;
@@ -255,6 +273,21 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
     bool near = false;
     for (const double t : heights) near = near || std::abs(t - h0) < p.min_support_gap;
     if (near) continue;
+    // supports_at keeps the candidates within the tolerance of h0, then of their mean height
+    // (itself within the tolerance of h0): none lies further than 2 * max_tol from h0. When the
+    // histogram bins over that range (one bin more each side) hold less than min_support_area,
+    // no patch can reach it and the peak has no support.
+    {
+      const double reach = 2.0 * max_tol;
+      const auto bin_of = [&](double x) {
+        return static_cast<long>(std::floor((x - lo) / p.height_bin)) + 1;
+      };
+      const long b0 = std::max(1L, bin_of(h0 - reach) - 1);
+      const long b1 = std::min(static_cast<long>(bins), bin_of(h0 + reach) + 1);
+      double bound = 0.0;
+      for (long k = b0; k <= b1; ++k) bound += hist[static_cast<std::size_t>(k)];
+      if (bound < 0.999 * p.min_support_area) continue;
+    }
     std::vector<Support>& found = sc.found;
     supports_at(c, plane, out.up, h0, p.min_support_area, sc, ps.hull_pts, found);
     if (found.empty()) continue;

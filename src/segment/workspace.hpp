@@ -36,7 +36,7 @@ struct SupportScratch {
   std::vector<std::uint8_t> exclude, candidate, in;
   std::vector<double> area, height, hist, smooth;
   std::vector<int> patch;
-  std::vector<std::size_t> stack, order;
+  std::vector<std::size_t> stack, order, cand_idx, cells;
   std::vector<Support> found;  ///< The patches at one histogram peak.
 };
 
