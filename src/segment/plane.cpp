@@ -55,6 +55,22 @@ bool inlier(const PlaneF& pl, const Sample& s, float cos_tol) {
   return std::abs(pl.n.dot(s.x) + pl.d) <= s.tol && std::abs(pl.n.dot(s.n)) >= cos_tol;
 }
 
+// The number of samples that are inliers of `pl` (inlier() on the arrays; the same float
+// operations in the same order as Eigen's dot products: x0*y0 + (x1*y1 + x2*y2)).
+std::size_t score_plane(const PlaneF& pl, const detail::PlaneSoA& s, float cos_tol) {
+  const float a = pl.n.x(), b = pl.n.y(), c = pl.n.z(), d = pl.d;
+  const float *x = s.x.data(), *y = s.y.data(), *z = s.z.data();
+  const float *nx = s.nx.data(), *ny = s.ny.data(), *nz = s.nz.data(), *tol = s.tol.data();
+  const std::size_t n = s.x.size();
+  std::uint32_t score = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const float e = (a * x[j] + (b * y[j] + c * z[j])) + d;
+    const float k = a * nx[j] + (b * ny[j] + c * nz[j]);
+    score += static_cast<std::uint32_t>((std::abs(e) <= tol[j]) & (std::abs(k) >= cos_tol));
+  }
+  return score;
+}
+
 // Total least squares plane through the inliers of `pl` among `samples`; false when too few.
 bool refit(const std::vector<Sample>& samples, float cos_tol, PlaneF& pl) {
   // Sums relative to the first sample keep the second moments well conditioned.
@@ -207,6 +223,20 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
     }
   }
   const auto cos_tol = static_cast<float>(std::cos(p.normal_tol_deg * M_PI / 180.0));
+  // The scoring set as separate arrays, so that the scoring loop vectorises.
+  detail::PlaneSoA& soa = scratch.soa;
+  const std::size_t ne = eval.size();
+  for (std::vector<float>* v : {&soa.x, &soa.y, &soa.z, &soa.nx, &soa.ny, &soa.nz, &soa.tol}) v->resize(ne);
+  for (std::size_t j = 0; j < ne; ++j) {
+    const Sample& e = eval[j];
+    soa.x[j] = e.x.x();
+    soa.y[j] = e.x.y();
+    soa.z[j] = e.x.z();
+    soa.nx[j] = e.n.x();
+    soa.ny[j] = e.n.y();
+    soa.nz[j] = e.n.z();
+    soa.tol[j] = e.tol;
+  }
   std::mt19937 rng(p.seed);
   std::uniform_int_distribution<std::size_t> pick(0, eval.size() - 1);
   PlaneF best{Eigen::Vector3f::UnitZ(), 0.0f};
@@ -223,8 +253,7 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
     PlaneF h{n, -n.dot(a.x)};
     if (h.d < 0.0f) h = {-h.n, -h.d};
     if (std::abs(h.n.dot(b.n)) < cos_tol || std::abs(h.n.dot(d.n)) < cos_tol) continue;
-    std::size_t score = 0;
-    for (const Sample& s : eval) score += inlier(h, s, cos_tol);
+    const std::size_t score = score_plane(h, soa, cos_tol);
     if (score > best_score) {
       best_score = score;
       best = h;

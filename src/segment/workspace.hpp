@@ -23,8 +23,14 @@ struct CloudScratch {
   std::vector<Eigen::Vector3f> sp;
 };
 
+/// The plane-scoring samples as separate arrays (vectorised scoring).
+struct PlaneSoA {
+  std::vector<float> x, y, z, nx, ny, nz, tol;
+};
+
 /// Buffers of fit_support_plane.
 struct PlaneScratch {
+  PlaneSoA soa;
   std::vector<PlaneSample> eval, sub;
   std::vector<Eigen::Vector2d> hull_pts;
 };
