@@ -90,13 +90,17 @@ void report(const char* stage, const std::vector<Tally>& t) {
     b.push_back(x.bytes);
     l.push_back(x.large);
   }
-  auto mx = [](const std::vector<std::size_t>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); };
+  auto mx = [](const std::vector<std::size_t>& v) {
+    return v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+  };
   std::printf("%-10s %10zu %10zu %14.1f %10zu %10zu\n", stage, median(c), mx(c),
               static_cast<double>(median(b)) / 1024.0, median(l), mx(l));
 }
 
 int usage() {
-  std::fprintf(stderr, "usage: alloc_count [--scene DIR] [--frames N] [--warmup N] [--threads T] [--max-per-frame N]\n");
+  std::fprintf(stderr,
+               "usage: alloc_count [--scene DIR] [--frames N] [--warmup N] [--threads T] "
+               "[--max-per-frame N]\n");
   return 2;
 }
 
@@ -111,15 +115,22 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage();
     const char* v = argv[++i];
-    if (a == "--scene") scene = v;
-    else if (a == "--frames") frames = std::strtoul(v, nullptr, 10);
-    else if (a == "--warmup") warmup = std::strtoul(v, nullptr, 10);
-    else if (a == "--threads") threads = std::atoi(v);
-    else if (a == "--max-per-frame") max_per_frame = std::atol(v);
-    else return usage();
+    if (a == "--scene")
+      scene = v;
+    else if (a == "--frames")
+      frames = std::strtoul(v, nullptr, 10);
+    else if (a == "--warmup")
+      warmup = std::strtoul(v, nullptr, 10);
+    else if (a == "--threads")
+      threads = std::atoi(v);
+    else if (a == "--max-per-frame")
+      max_per_frame = std::atol(v);
+    else
+      return usage();
   }
   if (!std::filesystem::exists(scene)) {
-    std::fprintf(stderr, "error: %s: no such scene (shared data missing)\n", scene.string().c_str());
+    std::fprintf(stderr, "error: %s: no such scene (shared data missing)\n",
+                 scene.string().c_str());
     return 1;
   }
   try {
@@ -155,8 +166,10 @@ int main(int argc, char** argv) {
         t_all.push_back(s0);
       }
     }
-    std::printf("%s, %zu frames, %d threads, after %zu warm-up passes\n", scene.string().c_str(), fs.size(), threads, warmup);
-    std::printf("%-10s %10s %10s %14s %10s %10s\n", "stage", "allocs", "max", "KiB", ">=128KiB", "max");
+    std::printf("%s, %zu frames, %d threads, after %zu warm-up passes\n", scene.string().c_str(),
+                fs.size(), threads, warmup);
+    std::printf("%-10s %10s %10s %14s %10s %10s\n", "stage", "allocs", "max", "KiB", ">=128KiB",
+                "max");
     report("segment", t_seg);
     report("vjtr+bcc", t_rec);
     report("compute", t_all);
@@ -164,7 +177,8 @@ int main(int argc, char** argv) {
       std::vector<std::size_t> c;
       for (const Tally& x : t_all) c.push_back(x.count);
       if (median(c) > static_cast<std::size_t>(max_per_frame)) {
-        std::fprintf(stderr, "error: %zu allocations per frame (median) > %ld\n", median(c), max_per_frame);
+        std::fprintf(stderr, "error: %zu allocations per frame (median) > %ld\n", median(c),
+                     max_per_frame);
         return 1;
       }
     }

@@ -121,7 +121,7 @@ struct Workspace {
     std::size_t cell, from;
   };
   std::vector<std::vector<Claim>> items;
-  std::vector<BorderMap> adj;        ///< Per region: its neighbours (merge_regions).
+  std::vector<BorderMap> adj;  ///< Per region: its neighbours (merge_regions).
   std::vector<MergeEntry> heap;
   std::vector<unsigned> version;
   std::vector<std::size_t> counts, out_cells, front_count, links;
@@ -136,12 +136,13 @@ struct Workspace {
   std::vector<std::size_t> votes, support;
   std::vector<char> keep, out;
   // Full-resolution masks.
-  std::vector<Instance> cand;           ///< Candidate instances (their masks are reused).
-  std::vector<MaskImage> spare;         ///< Masks of earlier results, for reuse.
+  std::vector<Instance> cand;    ///< Candidate instances (their masks are reused).
+  std::vector<MaskImage> spare;  ///< Masks of earlier results, for reuse.
 
   /// The 4-neighbour flags of a w x h grid (made once per grid size).
   const std::vector<std::uint8_t>& edge_flags_for(int gw, int gh) {
-    if (gw != width || gh != height || edges.size() != static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh)) {
+    if (gw != width || gh != height ||
+        edges.size() != static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh)) {
       edges = edge_flags(gw, gh);
       width = gw;
       height = gh;
@@ -151,18 +152,21 @@ struct Workspace {
 };
 
 /// make_table into `t`, reusing its capacity and that of `s`.
-void make_table_into(const OrganizedCloud& c, const Supports& supports, double cell_angle, const GeometricParams& p,
-                     Table& t, TableScratch& s);
+void make_table_into(const OrganizedCloud& c, const Supports& supports, double cell_angle,
+                     const GeometricParams& p, Table& t, TableScratch& s);
 /// make_organized_cloud into `c`, reusing its capacity and that of `s`.
-void make_organized_cloud_into(const Frame& frame, const CloudParams& p, int threads, OrganizedCloud& c, CloudScratch& s);
+void make_organized_cloud_into(const Frame& frame, const CloudParams& p, int threads,
+                               OrganizedCloud& c, CloudScratch& s);
 /// fit_support_plane into `fit` (exclude may be null: no cell excluded), reusing capacity.
-void fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& p, const std::vector<std::uint8_t>* exclude,
-                            PlaneFit& fit, PlaneScratch& s);
+void fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& p,
+                            const std::vector<std::uint8_t>* exclude, PlaneFit& fit,
+                            PlaneScratch& s);
 /// inlier_hull into fit.hull; pts is scratch.
 void inlier_hull_of(const OrganizedCloud& c, PlaneFit& fit, std::vector<Eigen::Vector2d>& pts);
 /// find_supports into `out`, reusing capacity.
-void find_supports_into(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p, const PlaneFit& primary,
-                        double cell_angle, const std::optional<Eigen::Vector3d>& gravity, Supports& out,
+void find_supports_into(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
+                        const PlaneFit& primary, double cell_angle,
+                        const std::optional<Eigen::Vector3d>& gravity, Supports& out,
                         SupportScratch& s, PlaneScratch& ps);
 
 }  // namespace objrecon::segment::detail

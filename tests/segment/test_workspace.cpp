@@ -56,7 +56,8 @@ Frame small_synthetic_frame() {
   return objrecon::testing::render(s);
 }
 
-void expect_same(const std::vector<Instance>& a, const std::vector<Instance>& b, const std::string& what) {
+void expect_same(const std::vector<Instance>& a, const std::vector<Instance>& b,
+                 const std::string& what) {
   ASSERT_EQ(a.size(), b.size()) << what;
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_EQ(a[k].mask.width, b[k].mask.width) << what;
@@ -81,10 +82,12 @@ TEST(GeometricWorkspace, SegmentIntoEqualsSegmentAcrossFramesAndSizes) {
   ASSERT_NE(ws, nullptr);
   std::vector<Instance> out;
   // Real frames, a smaller synthetic one in between, then the real ones again (backwards).
-  const std::vector<const Frame*> order = {&real[0], &real[1], &small, &real[2], &real[3], &small, &real[1], &real[0]};
+  const std::vector<const Frame*> order = {&real[0], &real[1], &small,   &real[2],
+                                           &real[3], &small,   &real[1], &real[0]};
   for (std::size_t k = 0; k < order.size(); ++k) {
     seg.segment_into(*order[k], ws.get(), out);
-    expect_same(out, seg.segment(*order[k]), "call " + std::to_string(k) + " (" + order[k]->source + ")");
+    expect_same(out, seg.segment(*order[k]),
+                "call " + std::to_string(k) + " (" + order[k]->source + ")");
   }
   EXPECT_GE(seg.segment(small).size(), 2u);  // the synthetic frame is not trivially empty
 }
@@ -114,7 +117,8 @@ TEST(GeometricWorkspace, SteadyStateFramesAllocateAlmostNothing) {
   // The remainder: the supports' own inlier masks and hulls, a few per-component boxes.
   EXPECT_LE(worst, 64u) << "allocations in one steady-state frame";
   EXPECT_EQ(large, 0u) << "allocations of >= 128 KiB in steady-state frames";
-  EXPECT_GT(without, 10 * std::max<std::size_t>(worst, 1)) << "segment() without a workspace (control)";
+  EXPECT_GT(without, 10 * std::max<std::size_t>(worst, 1))
+      << "segment() without a workspace (control)";
 }
 
 TEST(GeometricWorkspace, ForeignWorkspaceThrows) {
