@@ -62,6 +62,7 @@ target_compile_options(objrecon_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsh
                                                    -Wno-sign-conversion)
 
 add_subdirectory(src/core)
+add_subdirectory(src/fusion)
 add_subdirectory(src/io)
 add_subdirectory(src/synth)
 add_subdirectory(src/segment)

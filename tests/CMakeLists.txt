@@ -14,6 +14,7 @@ function(objrecon_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(fusion)
 add_subdirectory(io)
 add_subdirectory(segment)
 add_subdirectory(segment_dnn)

@@ -1,0 +1,5 @@
+# tests for objrecon::fusion (analytic scenes only: no data needed)
+objrecon_add_test(test_fusion_mesh SOURCES test_surface_mesh.cpp LIBS objrecon::fusion)
+objrecon_add_test(test_fusion_tsdf SOURCES test_tsdf_volume.cpp LIBS objrecon::fusion)
+objrecon_add_test(test_fusion_icp SOURCES test_icp.cpp LIBS objrecon::fusion)
+objrecon_add_test(test_fusion_fuser SOURCES test_fuser.cpp LIBS objrecon::fusion)

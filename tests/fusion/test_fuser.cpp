@@ -1,0 +1,100 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "analytic_scene.hpp"
+#include "objrecon/fusion/fuser.hpp"
+
+namespace objrecon::fusion {
+namespace {
+
+using test::Plane;
+using test::Sphere;
+
+const std::vector<Plane> kRoom{{Eigen::Vector3d(0, 1, 0), 0.3}, {Eigen::Vector3d(0, 0, 1), 1.5},
+                               {Eigen::Vector3d(std::sqrt(0.5), 0, -std::sqrt(0.5)), -std::sqrt(2.0)}};
+
+/// Camera path: a slow pan with a little translation (world = first camera).
+Eigen::Isometry3d pose(int t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.8 * t * M_PI / 180, Eigen::Vector3d(0.1, 1, 0).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.004 * t, -0.001 * t, 0.002 * t);
+  return T;
+}
+
+TEST(Fuser, StableIdsWhenObjectsLeaveComeBackAndAppear) {
+  const Sphere a{Eigen::Vector3d(-0.15, 0.22, 0.95), 0.08}, b{Eigen::Vector3d(0.12, 0.24, 1.05), 0.06},
+      c{Eigen::Vector3d(0.0, 0.25, 0.75), 0.05};
+  std::mt19937 rng(2);
+  FusionParams prm;
+  prm.min_weight = 1;  // object c is seen once
+  Fuser fuser(prm);
+  // Frames 0-2: a, b. Frame 3: only b (a left the view). Frame 4: b, c (new), a (back); the
+  // order of the instances changes, so the IDs cannot come from the order.
+  const std::vector<std::vector<Sphere>> frames{{a, b}, {a, b}, {b, a}, {b}, {c, a, b}};
+  const std::vector<std::vector<int>> expect{{1, 2}, {1, 2}, {2, 1}, {2}, {3, 1, 2}};
+  for (int t = 0; t < 5; ++t) {
+    auto [f, rec] = test::render_scene(frames[static_cast<std::size_t>(t)], kRoom, pose(t), 0.0, rng, static_cast<std::size_t>(t));
+    const FrameFusion r = fuser.process(f, rec, pose(t));
+    EXPECT_EQ(r.object_ids, expect[static_cast<std::size_t>(t)]) << "frame " << t;
+  }
+  ASSERT_EQ(fuser.objects().size(), 3u);
+  EXPECT_EQ(fuser.objects()[0].frames_seen, 4u);
+  EXPECT_EQ(fuser.objects()[0].last_frame, 4u);
+  EXPECT_EQ(fuser.objects()[1].frames_seen, 5u);
+  EXPECT_EQ(fuser.objects()[2].first_frame, 4u);
+  // Each model is its own sphere.
+  const Sphere* truth[3] = {&a, &b, &c};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto pts = fuser.points(i);
+    ASSERT_FALSE(pts.empty());
+    double mean = 0, worst = 0;
+    for (const auto& p : pts) {
+      const double e = std::abs((p.p.cast<double>() - truth[i]->c).norm() - truth[i]->r);
+      mean += e / static_cast<double>(pts.size());
+      worst = std::max(worst, e);
+    }
+    EXPECT_LT(mean, 0.5e-3) << "object " << i;
+    EXPECT_LT(worst, 4e-3) << "object " << i;
+  }
+}
+
+TEST(Fuser, ClassesKeepDifferentObjectsApart) {
+  // The same place, but the class changes: a different object (a swap), so a new ID.
+  const Sphere a{Eigen::Vector3d(0.0, 0.2, 0.9), 0.08};
+  std::mt19937 rng(4);
+  Fuser fuser;
+  auto [f0, r0] = test::render_scene({a}, kRoom, pose(0), 0.0, rng, 0, {5});
+  auto [f1, r1] = test::render_scene({a}, kRoom, pose(1), 0.0, rng, 1, {5});
+  auto [f2, r2] = test::render_scene({a}, kRoom, pose(2), 0.0, rng, 2, {7});
+  EXPECT_EQ(fuser.process(f0, r0, pose(0)).object_ids, std::vector<int>{1});
+  EXPECT_EQ(fuser.process(f1, r1, pose(1)).object_ids, std::vector<int>{1});
+  EXPECT_EQ(fuser.process(f2, r2, pose(2)).object_ids, std::vector<int>{2});
+}
+
+TEST(Fuser, TracksTheCameraAndFusesWithIcp) {
+  const Sphere a{Eigen::Vector3d(-0.1, 0.2, 0.95), 0.1}, b{Eigen::Vector3d(0.15, 0.24, 1.1), 0.06};
+  std::mt19937 rng(8);
+  Fuser fuser;
+  double worst = 0;
+  for (int t = 0; t < 8; ++t) {
+    auto [f, rec] = test::render_scene({a, b}, kRoom, pose(t), 0.5e-3, rng, static_cast<std::size_t>(t));
+    const FrameFusion r = fuser.process(f, rec);
+    EXPECT_TRUE(r.tracked);
+    EXPECT_EQ(r.object_ids, (std::vector<int>{1, 2}));
+    worst = std::max(worst, (r.T_world_cam.translation() - pose(t).translation()).norm());
+  }
+  EXPECT_LT(worst, 2e-3);
+  ASSERT_EQ(fuser.trajectory().size(), 8u);
+  EXPECT_TRUE(fuser.trajectory()[0].isApprox(Eigen::Isometry3d::Identity()));
+  const auto pts = fuser.points(0);
+  double mean = 0;
+  for (const auto& p : pts) mean += std::abs((p.p.cast<double>() - a.c).norm() - a.r);
+  EXPECT_LT(mean / static_cast<double>(pts.size()), 1e-3);
+  const SurfaceMesh m = fuser.mesh(0);
+  EXPECT_GT(m.faces.size(), 500u);
+}
+
+}  // namespace
+}  // namespace objrecon::fusion
