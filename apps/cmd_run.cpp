@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/pipeline/fusion_run.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
 #include "segmenters.hpp"
@@ -26,6 +27,7 @@ void print_table(const pipeline::RunSummary& s) {
   row("vjtr", s.vjtr);
   row("bcc_drop", s.bcc_drop);
   row("write", s.write);
+  if (s.fuse.mean > 0) row("fuse", s.fuse);
   row("compute", s.compute);
   std::printf("\nframes %zu, points %zu (dropped %zu), fps_compute %.1f, fps_end_to_end %.1f\n", s.frames,
               s.points, s.dropped, s.fps_compute, s.fps_end_to_end);
@@ -75,6 +77,16 @@ void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--max-frames", o.max_frames, "Stop after N frames (0 = all)")->capture_default_str();
 }
 
+void add_fusion_options(CLI::App& cmd, RunCliOptions& o) {
+  auto& f = o.fusion;
+  cmd.add_flag("--fuse", o.fuse, "Fuse the frames: one TSDF model per object, camera tracking, stable object ids");
+  cmd.add_option("--poses", o.poses, "--fuse: known camera poses (TUM trajectory file) instead of ICP tracking");
+  cmd.add_option("--fuse-voxel", f.tsdf.voxel_size, "--fuse: voxel size, m")->capture_default_str();
+  cmd.add_option("--fuse-truncation", f.tsdf.truncation, "--fuse: TSDF truncation, m")->capture_default_str();
+  cmd.add_option("--fuse-min-weight", f.min_weight, "--fuse: output only voxels fused from this many views")
+      ->capture_default_str();
+}
+
 io::SourceOptions source_options(const RunCliOptions& o) {
   io::SourceOptions so;
   so.path = o.input;
@@ -104,6 +116,15 @@ int run_command(const RunCliOptions& o) {
     auto source = io::open_source(source_options(o));
     auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
     ro.segmenter_name = seg->name();
+    std::unique_ptr<pipeline::FusionRun> fusion;
+    if (o.fuse) {
+      fusion = std::make_unique<pipeline::FusionRun>(
+          o.fusion, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
+      fusion->attach(ro);
+    } else if (!o.poses.empty()) {
+      std::fprintf(stderr, "error: --poses needs --fuse\n");
+      return 1;
+    }
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");
     const auto summary = pipeline::run(*source, *seg, ro, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
@@ -113,6 +134,7 @@ int run_command(const RunCliOptions& o) {
       return 1;
     }
     print_table(summary);
+    if (fusion) std::printf("fused objects %zu\n", fusion->fuser().objects().size());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nerror: %s\n", e.what());

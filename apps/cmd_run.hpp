@@ -5,6 +5,7 @@
 #include <string>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "objrecon/fusion/fuser.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "segmenters.hpp"
@@ -27,7 +28,13 @@ struct RunCliOptions {
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
   ReconstructParams recon;
   std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
+  bool fuse = false;           ///< --fuse: multi-frame object fusion (objrecon::fusion).
+  std::string poses;           ///< --poses: TUM trajectory of known camera poses; empty = ICP.
+  fusion::FusionParams fusion;
 };
+
+/// --fuse, --poses and the fusion parameters (objrecon run only), into `o`.
+void add_fusion_options(CLI::App& cmd, RunCliOptions& o);
 
 /// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.
 void add_source_options(CLI::App& cmd, RunCliOptions& o);

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();
   app::add_source_options(*r, run);
   app::add_pipeline_options(*r, run);
+  app::add_fusion_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
 
   app::BatchCliOptions bt;

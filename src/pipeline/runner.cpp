@@ -130,7 +130,9 @@ json params_json(const RunOptions& o) {
 }
 
 json times_json(const StageTimes& t) {
-  return json{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
+  json j{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
+  if (t.fuse > 0) j["fuse"] = t.fuse;
+  return j;
 }
 
 
@@ -187,6 +189,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"low_confidence", o.low_confidence},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
+    if (o.object_id > 0) inst.back()["object_id"] = o.object_id;
   }
   json j{{"frame", frame.id},
          {"index", frame.index},
@@ -286,6 +289,11 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
       FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
       item->t.vjtr = rec.vjtr_ms;
       item->t.bcc_drop = rec.bcc_ms;
+      if (options.on_frame) {
+        t0 = Clock::now();
+        options.on_frame(item->frame, rec);
+        item->t.fuse = ms_since(t0);
+      }
       if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t})) break;
     }
   } catch (...) {
@@ -305,6 +313,8 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   sum.bcc_drop = stats(sum.per_frame, [](const StageTimes& t) { return t.bcc_drop; });
   sum.write = stats(sum.per_frame, [](const StageTimes& t) { return t.write; });
   sum.compute = stats(sum.per_frame, [](const StageTimes& t) { return t.compute(); });
+  sum.fuse = stats(sum.per_frame, [](const StageTimes& t) { return t.fuse; });
+  if (options.on_finish && sum.frames > 0) options.on_finish();
   sum.fps_compute = sum.compute.median > 0 ? 1000.0 / sum.compute.median : 0.0;
   sum.fps_end_to_end = sum.wall_s > 0 ? static_cast<double>(sum.frames) / sum.wall_s : 0.0;
   if (write && sum.frames > 0) {
@@ -321,6 +331,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
            {"dropped", sum.dropped},
            {"objects", sum.objects},
            {"parameters", params_json(options)}};
+    if (sum.fuse.mean > 0) j["stage_ms"]["fuse"] = st(sum.fuse);
     io::write_text_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");
   }
   return sum;

@@ -41,6 +41,7 @@ struct ObjectReconstruction {
   std::vector<ObjectPoint> points;          ///< Final points (P_in, or P-bar if normalised).
   std::vector<ObjectPoint> dropped;         ///< BCC-Drop's P_out, metric.
   double dc = 0, radius = 0;                ///< BCC-Drop's d_c and kept radius, metres.
+  int object_id = 0;                        ///< Stable object id across frames (multi-frame fusion); 0 = none.
 };
 
 struct FrameReconstruction {

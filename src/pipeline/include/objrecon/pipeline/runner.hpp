@@ -17,7 +17,8 @@ namespace objrecon::pipeline {
 /// Milliseconds spent per stage on one frame.
 struct StageTimes {
   double read = 0, segment = 0, vjtr = 0, bcc_drop = 0, write = 0;
-  [[nodiscard]] double compute() const { return segment + vjtr + bcc_drop; }
+  double fuse = 0;  ///< RunOptions::on_frame (multi-frame fusion); 0 without it.
+  [[nodiscard]] double compute() const { return segment + vjtr + bcc_drop + fuse; }
 };
 
 struct StageStats {
@@ -27,7 +28,7 @@ struct StageStats {
 struct RunSummary {
   std::size_t frames = 0;
   std::vector<StageTimes> per_frame;
-  StageStats read, segment, vjtr, bcc_drop, write, compute;
+  StageStats read, segment, vjtr, bcc_drop, write, compute, fuse;
   double wall_s = 0;           ///< First read to last write.
   double fps_compute = 0;      ///< 1000 / median(segment + vjtr + bcc_drop).
   double fps_end_to_end = 0;   ///< frames / wall_s.
@@ -50,6 +51,11 @@ struct RunOptions {
   int io_nice = 10;
   /// Also write every object of every frame to out_dir/objects/FID-<id>-<class>.<ext>.
   ExportFormat export_format = ExportFormat::None;
+  /// Called on the compute thread for every frame, in order, after its reconstruction and
+  /// before it is written (multi-frame fusion sets ObjectReconstruction::object_id here).
+  std::function<void(const Frame&, FrameReconstruction&)> on_frame;
+  /// Called once after the last frame is written and before summary.json (fusion outputs).
+  std::function<void()> on_finish;
   void validate() const;
 };
 
