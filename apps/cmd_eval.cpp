@@ -11,6 +11,7 @@
 #include "objrecon/eval/plots.hpp"
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/eval/fused_eval.hpp"
 #include "objrecon/pipeline/batch_merge.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
@@ -81,8 +82,31 @@ int merge_command(const EvalCliOptions& options) {
 
 }  // namespace
 
+int fused_command(const EvalCliOptions& options) {
+  try {
+    if (options.input.empty() || options.recon.empty()) throw std::invalid_argument("eval --fused needs --input SCENE and --recon DIR");
+    io::SourceOptions src;
+    src.path = options.input;
+    src.format = io::parse_format(options.format);
+    eval::FusedEvalParams params;
+    params.threads = options.threads;
+    const auto report = eval::evaluate_fused(src, options.recon, params);
+    const std::filesystem::path out = std::filesystem::path(options.out.empty() ? options.recon : options.out);
+    std::filesystem::create_directories(out);
+    const std::string md = report.to_markdown();
+    io::write_text_atomic(out / "fused-eval.md", md);
+    io::write_text_atomic(out / "fused-eval.json", report.to_json());
+    std::fputs(md.c_str(), stdout);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}
+
 int run_eval_command(const EvalCliOptions& options) {
   if (!options.merge.empty()) return merge_command(options);
+  if (options.fused) return fused_command(options);
   ProgressBar bar("frames evaluated");
   try {
     if (options.input.empty()) throw std::invalid_argument("eval needs --input SCENE (or --merge ROOT)");

@@ -26,6 +26,7 @@ struct EvalCliOptions {
   /// NAME=DIR: further reconstructions of the same scene, evaluated with the same params and
   /// drawn as their own series in the plots (eval.md / eval.json describe `recon` only).
   std::vector<std::string> compare;
+  bool fused = false;         ///< --fused: evaluate the outputs of `run --fuse` (ATE, models, identity).
 };
 
 /// Evaluates, prints the Table-4 style Markdown to stdout, writes eval.md, eval.json and the plots

@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
   e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
+  e->add_flag("--fused", ev.fused, "Evaluate `run --fuse` outputs: ATE, model accuracy, completeness, identity (fused-eval.md/.json)");
   e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
   e->add_option("--compare", ev.compare,
                 "NAME=DIR: another reconstruction of the scene, drawn beside it in the plots (repeatable)");

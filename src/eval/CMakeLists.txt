@@ -7,6 +7,7 @@ add_library(objrecon_eval
   recon_reader.cpp
   report.cpp
   evaluate.cpp
+  fused_eval.cpp
   plots.cpp
   segmentation.cpp
   segmentation_report.cpp

@@ -1,0 +1,314 @@
+#include "objrecon/eval/fused_eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
+
+#include "objrecon/core/camera.hpp"
+#include "objrecon/core/mesh_distance.hpp"
+#include "objrecon/core/rasterizer.hpp"
+#include "objrecon/io/atomic_file.hpp"
+#include "objrecon/io/image_io.hpp"
+#include "objrecon/io/mesh_io.hpp"
+
+namespace objrecon::eval {
+namespace {
+
+using nlohmann::json;
+
+/// objects/<id>.ply as written by run --fuse: positions only.
+std::vector<Eigen::Vector3d> read_fused_points(const std::filesystem::path& path) {
+  const std::string b = io::read_file_bytes(path);
+  const auto end = b.find("end_header\n");
+  const auto vpos = b.find("element vertex ");
+  if (end == std::string::npos || vpos == std::string::npos || b.rfind("ply\n", 0) != 0)
+    throw io::IoError(path.string() + ": not a PLY file of run --fuse");
+  const std::size_t n = std::stoul(b.substr(vpos + 15));
+  const std::size_t stride = 31, start = end + 11;  // 3 float, 3 uchar, 3 float, 1 float
+  if (b.size() < start + n * stride) throw io::IoError(path.string() + ": truncated vertex data");
+  std::vector<Eigen::Vector3d> pts(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    float xyz[3];
+    std::memcpy(xyz, b.data() + start + i * stride, sizeof xyz);
+    pts[i] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  }
+  return pts;
+}
+
+/// Trajectory file: stamp -> pose, in file order.
+std::vector<Eigen::Isometry3d> read_trajectory(const std::filesystem::path& path) {
+  std::istringstream in(io::read_file_bytes(path));
+  std::vector<Eigen::Isometry3d> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    double v[8];
+    for (double& x : v)
+      if (!(ls >> x)) throw io::IoError(path.string() + ":" + std::to_string(n) + ": malformed TUM line");
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    out.push_back(T);
+  }
+  return out;
+}
+
+/// Ground-truth camera -> world (world = first camera) from the static objects: P_0 * P_t^-1,
+/// averaged over the objects seen in both frames (translations and quaternions).
+Eigen::Isometry3d gt_camera(const std::vector<ObjectPose>& first, const std::vector<ObjectPose>& now) {
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  Eigen::Vector4d q = Eigen::Vector4d::Zero();
+  int n = 0;
+  Eigen::Quaterniond ref;
+  for (const auto& a : first)
+    for (const auto& b : now) {
+      if (a.class_id != b.class_id) continue;
+      const Eigen::Isometry3d T = a.T_cam_obj * b.T_cam_obj.inverse();
+      Eigen::Quaterniond qt(T.linear());
+      if (n == 0) ref = qt;
+      if (qt.coeffs().dot(ref.coeffs()) < 0) qt.coeffs() *= -1;
+      q += qt.coeffs();
+      t += T.translation();
+      ++n;
+    }
+  if (n == 0) throw std::invalid_argument("evaluate_fused: a frame shares no object pose with the first frame");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Quaterniond qm;
+  qm.coeffs() = q / n;
+  T.linear() = qm.normalized().toRotationMatrix();
+  T.translation() = t / n;
+  return T;
+}
+
+/// Nearest-neighbour queries within a fixed radius over a hashed grid of cells of that size.
+class RadiusGrid {
+ public:
+  RadiusGrid(const std::vector<Eigen::Vector3d>& pts, double r) : r_(r), pts_(pts) {
+    for (std::size_t i = 0; i < pts.size(); ++i) cells_[key(cell(pts[i]))].push_back(i);
+  }
+  [[nodiscard]] bool any_within(const Eigen::Vector3d& q) const {
+    const Eigen::Vector3i c = cell(q);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (std::size_t i : it->second)
+            if ((pts_[i] - q).squaredNorm() <= r_ * r_) return true;
+        }
+    return false;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3i cell(const Eigen::Vector3d& p) const {
+    return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / r_)), static_cast<int>(std::floor(p.y() / r_)),
+                           static_cast<int>(std::floor(p.z() / r_)));
+  }
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    auto u = [](int x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFF; };
+    return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
+  }
+  double r_;
+  const std::vector<Eigen::Vector3d>& pts_;
+  std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
+};
+
+struct GtAcc {
+  std::vector<int> cover;  ///< Covering id per frame where the object is labelled (0 = none).
+  std::unordered_map<std::uint64_t, Eigen::Vector3d> seen;  ///< World points, one per 1 mm cell.
+};
+
+}  // namespace
+
+void FusedEvalParams::validate() const {
+  if (!(radius > 0)) throw std::invalid_argument("FusedEvalParams: radius must be > 0");
+  if (pixel_stride < 1) throw std::invalid_argument("FusedEvalParams: pixel_stride must be >= 1");
+  if (!(min_cover > 0 && min_cover <= 1)) throw std::invalid_argument("FusedEvalParams: min_cover must be in (0, 1]");
+  if (threads < 1) throw std::invalid_argument("FusedEvalParams: threads must be >= 1");
+}
+
+FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesystem::path& dir,
+                               const FusedEvalParams& params) {
+  params.validate();
+  auto source = io::open_source(scene);
+  const auto models_dir = source->models_dir();
+  if (!models_dir) throw std::invalid_argument(source->description() + ": has no object models folder");
+  const auto names = source->class_names();
+  const json objects_json = json::parse(io::read_file_bytes(dir / "objects.json"), nullptr, false);
+  if (objects_json.is_discarded() || !objects_json.contains("objects"))
+    throw io::IoError((dir / "objects.json").string() + ": not the objects.json of run --fuse");
+  const std::vector<Eigen::Isometry3d> traj = read_trajectory(dir / "trajectory.txt");
+
+  FusedEvalReport rep;
+  rep.scene = scene.path.string();
+  rep.recon = dir.string();
+  rep.fused_objects = objects_json["objects"].size();
+  std::map<int, GtAcc> acc;
+  std::map<int, TriangleMesh> meshes;
+  std::vector<ObjectPose> first_poses;
+  std::vector<Eigen::Vector3d> est, gt;
+  std::size_t t = 0;
+  while (auto f = source->next()) {
+    if (t >= traj.size()) break;
+    if (!f->gt_label || f->gt_poses.empty()) throw std::invalid_argument(f->source + ": no ground-truth labels / poses");
+    if (t == 0) first_poses = f->gt_poses;
+    const Eigen::Isometry3d T_gt = gt_camera(first_poses, f->gt_poses);
+    est.push_back(traj[t].translation());
+    gt.push_back(T_gt.translation());
+    // Identity: instance image + FID.json object ids.
+    const LabelImage inst = io::read_label_png16(dir / (f->id + "-instances.png"));
+    const json fj = json::parse(io::read_file_bytes(dir / (f->id + ".json")), nullptr, false);
+    if (fj.is_discarded() || !fj.contains("instances")) throw io::IoError((dir / (f->id + ".json")).string() + ": malformed");
+    std::map<int, int> obj_of;
+    for (const auto& i : fj["instances"]) obj_of[i.value("id", 0)] = i.value("object_id", 0);
+    const LabelImage& label = *f->gt_label;
+    if (!inst.same_size(label)) throw io::IoError((dir / (f->id + "-instances.png")).string() + ": size differs from the label image");
+    std::vector<RenderObject> ro;
+    for (const auto& p : f->gt_poses) {
+      if (!meshes.count(p.class_id)) {
+        if (p.class_id < 1 || static_cast<std::size_t>(p.class_id) >= names.size())
+          throw std::invalid_argument(f->source + ": class id " + std::to_string(p.class_id) + " without a model");
+        meshes[p.class_id] = io::read_obj(*models_dir / names[static_cast<std::size_t>(p.class_id)] / "textured_simple.obj");
+      }
+      ro.push_back({&meshes[p.class_id], p.T_cam_obj, static_cast<std::uint16_t>(p.class_id)});
+    }
+    RasterParams rp;
+    rp.width = label.width;
+    rp.height = label.height;
+    const RenderResult r = render(ro, f->intrinsics, rp);
+    std::map<int, std::map<int, std::size_t>> votes;  // class -> object id -> pixels
+    std::map<int, std::size_t> area;
+    for (int v = 0; v < label.height; ++v)
+      for (int u = 0; u < label.width; ++u) {
+        const int c = label.at(u, v);
+        if (c == 0) continue;
+        ++area[c];
+        const auto it = obj_of.find(inst.at(u, v));
+        if (inst.at(u, v) != 0 && it != obj_of.end() && it->second > 0) ++votes[c][it->second];
+        if (u % params.pixel_stride || v % params.pixel_stride || r.owner.at(u, v) != c) continue;
+        const Eigen::Vector3d w = T_gt * backproject(f->intrinsics, u, v, r.depth.at(u, v));
+        const auto k = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * 1000)) + (1 << 20)) & 0x1FFFFF; };
+        acc[c].seen.emplace((k(w.x()) << 42) | (k(w.y()) << 21) | k(w.z()), w);
+      }
+    for (const auto& [c, n] : area) {
+      int best = 0;
+      std::size_t bn = 0;
+      for (const auto& [id, cnt] : votes[c])
+        if (cnt > bn) best = id, bn = cnt;
+      acc[c].cover.push_back(static_cast<double>(bn) >= params.min_cover * static_cast<double>(n) ? best : 0);
+    }
+    ++t;
+  }
+  rep.frames = t;
+  if (t == 0) throw std::runtime_error(dir.string() + ": no frames to evaluate");
+  if (t >= 3) {  // Horn: rigid alignment of the positions
+    Eigen::Matrix3Xd A(3, static_cast<Eigen::Index>(t)), B(3, static_cast<Eigen::Index>(t));
+    for (std::size_t i = 0; i < t; ++i) {
+      A.col(static_cast<Eigen::Index>(i)) = est[i];
+      B.col(static_cast<Eigen::Index>(i)) = gt[i];
+    }
+    const Eigen::Matrix4d S = Eigen::umeyama(A, B, false);
+    double sq = 0;
+    for (std::size_t i = 0; i < t; ++i) {
+      const double e = (S.topLeftCorner<3, 3>() * est[i] + S.topRightCorner<3, 1>() - gt[i]).norm();
+      sq += e * e;
+      rep.ate_max_m = std::max(rep.ate_max_m, e);
+    }
+    rep.ate_rmse_m = std::sqrt(sq / static_cast<double>(t));
+  }
+  std::size_t with_model = 0;
+  for (auto& [c, a] : acc) {
+    FusedObjectEval o;
+    o.class_id = c;
+    o.class_name = static_cast<std::size_t>(c) < names.size() ? names[static_cast<std::size_t>(c)] : "";
+    o.frames_seen = a.cover.size();
+    std::map<int, std::size_t> count;
+    int prev = 0;
+    for (int id : a.cover) {
+      if (id == 0) continue;
+      ++o.frames_covered;
+      if (!count[id]++) o.ids.push_back(id);
+      if (prev != 0 && id != prev) ++o.switches;
+      prev = id;
+    }
+    for (const auto& [id, n] : count)
+      if (o.fused_id == 0 || n > count[o.fused_id]) o.fused_id = id;
+    if (o.fused_id > 0) {
+      const auto pts = read_fused_points(dir / "objects" / (std::to_string(o.fused_id) + ".ply"));
+      o.points = pts.size();
+      const ObjectPose* p0 = nullptr;
+      for (const auto& p : first_poses)
+        if (p.class_id == c) p0 = &p;
+      if (p0 && !pts.empty() && meshes.count(c)) {
+        MeshDistanceParams mp;
+        mp.threads = params.threads;
+        const MeshDistance md(meshes[c], p0->T_cam_obj, mp);
+        std::vector<double> d = md.distances(pts);
+        for (double x : d) o.mean_mm += 1000 * x / static_cast<double>(d.size());
+        std::sort(d.begin(), d.end());
+        o.p95_mm = 1000 * d[std::min(d.size() - 1, d.size() * 95 / 100)];
+        const RadiusGrid grid(pts, params.radius);
+        std::size_t near = 0;
+        for (const auto& [k, w] : a.seen) near += grid.any_within(w);
+        o.completeness = a.seen.empty() ? 0 : static_cast<double>(near) / static_cast<double>(a.seen.size());
+        rep.mean_mm += o.mean_mm;
+        rep.p95_mm += o.p95_mm;
+        rep.completeness += o.completeness;
+        ++with_model;
+      }
+    }
+    rep.objects.push_back(o);
+  }
+  if (with_model) {
+    rep.mean_mm /= static_cast<double>(with_model);
+    rep.p95_mm /= static_cast<double>(with_model);
+    rep.completeness /= static_cast<double>(with_model);
+  }
+  return rep;
+}
+
+std::string FusedEvalReport::to_markdown() const {
+  std::ostringstream s;
+  char b[512];
+  std::snprintf(b, sizeof b, "# Fused evaluation\n\nscene `%s`, recon `%s`, %zu frames, %zu fused objects\n\n", scene.c_str(),
+                recon.c_str(), frames, fused_objects);
+  s << b;
+  std::snprintf(b, sizeof b, "ATE (Horn-aligned RMSE of camera positions): %.2f mm (max %.2f mm)\n\n", 1000 * ate_rmse_m,
+                1000 * ate_max_m);
+  s << b << "| object | fused id | ids | switches | frames covered / labelled | points | accuracy mean / p95 (mm) | completeness (%) |\n"
+    << "|---|---:|---|---:|---:|---:|---:|---:|\n";
+  for (const auto& o : objects) {
+    std::string ids;
+    for (int i : o.ids) ids += (ids.empty() ? "" : ",") + std::to_string(i);
+    std::snprintf(b, sizeof b, "| %s | %d | %s | %zu | %zu / %zu | %zu | %.2f / %.2f | %.1f |\n", o.class_name.c_str(),
+                  o.fused_id, ids.c_str(), o.switches, o.frames_covered, o.frames_seen, o.points, o.mean_mm, o.p95_mm,
+                  100 * o.completeness);
+    s << b;
+  }
+  std::snprintf(b, sizeof b, "| **mean** | | | | | | %.2f / %.2f | %.1f |\n", mean_mm, p95_mm, 100 * completeness);
+  s << b;
+  return s.str();
+}
+
+std::string FusedEvalReport::to_json() const {
+  json objs = json::array();
+  for (const auto& o : objects)
+    objs.push_back({{"class_id", o.class_id}, {"class_name", o.class_name}, {"fused_id", o.fused_id}, {"ids", o.ids},
+                    {"switches", o.switches}, {"frames_covered", o.frames_covered}, {"frames_labelled", o.frames_seen},
+                    {"points", o.points}, {"accuracy_mean_mm", o.mean_mm}, {"accuracy_p95_mm", o.p95_mm},
+                    {"completeness", o.completeness}});
+  json j{{"scene", scene}, {"recon", recon}, {"frames", frames}, {"fused_objects", fused_objects},
+         {"ate_rmse_m", ate_rmse_m}, {"ate_max_m", ate_max_m}, {"objects", objs},
+         {"mean", {{"accuracy_mean_mm", mean_mm}, {"accuracy_p95_mm", p95_mm}, {"completeness", completeness}}}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace objrecon::eval

@@ -1,0 +1,62 @@
+// `objrecon eval --fused`: the outputs of `objrecon run --fuse` against a scene's ground truth
+// (issue 9 definitions).
+//  - ATE: RMSE of the camera positions after a rigid (Horn) alignment of trajectory.txt to the
+//    ground truth; the ground-truth camera motion from frame 0 to frame t is P_0 * P_t^-1 with
+//    P the object -> camera pose of the static objects (averaged over the objects in both).
+//  - Model accuracy: distance of each fused point (objects/<id>.ply) to its ground-truth
+//    object's mesh posed in the world (= the first camera, P_0), mean and p95, mm.
+//  - Completeness: share of the seen surface (the posed meshes rendered into every frame with
+//    the ground-truth camera, at the pixels labelled with the object) within `radius` of a
+//    fused point of that object.
+//  - Identity: per ground-truth object, the object ids that cover it (most of its labelled
+//    pixels) over the frames, and the ID switches (frames where that id changes).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "objrecon/io/frame_source.hpp"
+
+namespace objrecon::eval {
+
+struct FusedEvalParams {
+  double radius = 0.003;          ///< Completeness radius, metres (> 0).
+  int pixel_stride = 2;           ///< Seen surface sampled every this many pixels (>= 1).
+  double min_cover = 0.3;         ///< An id covers a GT object when it holds this share of its label pixels (0..1].
+  int threads = 1;                ///< Mesh-distance threads (>= 1).
+  void validate() const;          ///< Throws std::invalid_argument naming the bad value.
+};
+
+struct FusedObjectEval {
+  int class_id = 0;
+  std::string class_name;
+  int fused_id = 0;                ///< The id that covered it most often (0 = none).
+  std::vector<int> ids;            ///< Every id that covered it, in order of first cover.
+  std::size_t switches = 0;
+  std::size_t frames_covered = 0, frames_seen = 0;
+  std::size_t points = 0;          ///< Fused points of fused_id.
+  double mean_mm = 0, p95_mm = 0;  ///< Model accuracy.
+  double completeness = 0;         ///< 0..1.
+};
+
+struct FusedEvalReport {
+  std::string scene, recon;
+  std::size_t frames = 0;
+  double ate_rmse_m = 0;
+  double ate_max_m = 0;
+  std::size_t fused_objects = 0;   ///< Objects in objects.json.
+  std::vector<FusedObjectEval> objects;
+  // Means over the GT objects with a fused model.
+  double mean_mm = 0, p95_mm = 0, completeness = 0;
+  [[nodiscard]] std::string to_markdown() const;
+  [[nodiscard]] std::string to_json() const;
+};
+
+/// Evaluates recon_dir (written by `objrecon run --fuse` on `scene`). Throws io::IoError
+/// naming the file for missing or malformed outputs, std::invalid_argument for a scene without
+/// ground-truth poses, labels or models.
+[[nodiscard]] FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesystem::path& recon_dir,
+                                             const FusedEvalParams& params = {});
+
+}  // namespace objrecon::eval
