@@ -96,6 +96,7 @@ int fused_command(const EvalCliOptions& options) {
     const std::string md = report.to_markdown();
     io::write_text_atomic(out / "fused-eval.md", md);
     io::write_text_atomic(out / "fused-eval.json", report.to_json());
+    io::write_text_atomic(out / "trajectory-gt.txt", report.gt_trajectory_tum);
     std::fputs(md.c_str(), stdout);
     return 0;
   } catch (const std::exception& e) {

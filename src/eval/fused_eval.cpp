@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -161,6 +162,13 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     if (!f->gt_label || f->gt_poses.empty()) throw std::invalid_argument(f->source + ": no ground-truth labels / poses");
     if (t == 0) first_poses = f->gt_poses;
     const Eigen::Isometry3d T_gt = gt_camera(first_poses, f->gt_poses);
+    {
+      const Eigen::Quaterniond q(T_gt.linear());
+      char line[256];
+      std::snprintf(line, sizeof line, "%zu %.7f %.7f %.7f %.7f %.7f %.7f %.7f\n", t, T_gt.translation().x(),
+                    T_gt.translation().y(), T_gt.translation().z(), q.x(), q.y(), q.z(), q.w());
+      rep.gt_trajectory_tum += line;
+    }
     est.push_back(traj[t].translation());
     gt.push_back(T_gt.translation());
     // Identity: instance image + FID.json object ids.

@@ -47,6 +47,8 @@ struct FusedEvalReport {
   double ate_max_m = 0;
   std::size_t fused_objects = 0;   ///< Objects in objects.json.
   std::vector<FusedObjectEval> objects;
+  /// The ground-truth camera -> world (world = first camera) per frame, TUM lines (stamp = index).
+  std::string gt_trajectory_tum;
   // Means over the GT objects with a fused model.
   double mean_mm = 0, p95_mm = 0, completeness = 0;
   [[nodiscard]] std::string to_markdown() const;
