@@ -81,6 +81,9 @@ void add_fusion_options(CLI::App& cmd, RunCliOptions& o) {
   auto& f = o.fusion;
   cmd.add_flag("--fuse", o.fuse, "Fuse the frames: one TSDF model per object, camera tracking, stable object ids");
   cmd.add_option("--poses", o.poses, "--fuse: known camera poses (TUM trajectory file) instead of ICP tracking");
+  cmd.add_option("--track", o.track, "--fuse: ICP on static surfaces only (objects masked) | all (objects too)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"static", "all"}));
   cmd.add_option("--fuse-voxel", f.tsdf.voxel_size, "--fuse: voxel size, m")->capture_default_str();
   cmd.add_option("--fuse-truncation", f.tsdf.truncation, "--fuse: TSDF truncation, m")->capture_default_str();
   cmd.add_option("--fuse-min-weight", f.min_weight, "--fuse: output only voxels fused from this many views")
@@ -118,8 +121,10 @@ int run_command(const RunCliOptions& o) {
     ro.segmenter_name = seg->name();
     std::unique_ptr<pipeline::FusionRun> fusion;
     if (o.fuse) {
+      auto fp = o.fusion;
+      fp.track_static_only = o.track == "static";
       fusion = std::make_unique<pipeline::FusionRun>(
-          o.fusion, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
+          fp, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
       fusion->attach(ro);
     } else if (!o.poses.empty()) {
       std::fprintf(stderr, "error: --poses needs --fuse\n");

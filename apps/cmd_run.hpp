@@ -31,6 +31,7 @@ struct RunCliOptions {
   bool fuse = false;           ///< --fuse: multi-frame object fusion (objrecon::fusion).
   std::string poses;           ///< --poses: TUM trajectory of known camera poses; empty = ICP.
   fusion::FusionParams fusion;
+  std::string track = "static";  ///< --track static|all (FusionParams::track_static_only).
 };
 
 /// --fuse, --poses and the fusion parameters (objrecon run only), into `o`.

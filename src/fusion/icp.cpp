@@ -77,7 +77,7 @@ VertexMap vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& 
       const Eigen::Vector3f &lf = m.p[c - rs], &rt = m.p[c + rs];
       const Eigen::Vector3f &t = m.p[c - row], &b = m.p[c + row];
       if (lf.z() <= 0 || rt.z() <= 0 || t.z() <= 0 || b.z() <= 0) continue;
-      if (std::abs(lf.z() - rt.z()) > jump * r || std::abs(t.z() - b.z()) > jump * r) continue;
+      if (std::abs(lf.z() - rt.z()) > jump * static_cast<float>(r) || std::abs(t.z() - b.z()) > jump * static_cast<float>(r)) continue;
       Eigen::Vector3f n = (rt - lf).cross(b - t);
       if (n.norm() < 1e-12f) continue;
       n.normalize();
@@ -152,7 +152,7 @@ IcpResult align(const std::vector<VertexMap>& ref, const std::vector<VertexMap>&
         const Eigen::Vector3f q = Rm * C.p[i] + tm;
         if (q.z() <= 0) continue;
         const Eigen::Vector2d uv = project(R.K, q.cast<double>());
-        const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+        const int u = static_cast<int>(std::floor(uv.x() + 0.5)), v = static_cast<int>(std::floor(uv.y() + 0.5));
         if (u < 0 || v < 0 || u >= R.width || v >= R.height) continue;
         const std::size_t j = static_cast<std::size_t>(v) * static_cast<std::size_t>(R.width) + static_cast<std::size_t>(u);
         const Eigen::Vector3f& nr = R.n[j];

@@ -120,12 +120,18 @@ void TsdfVolume::ensure_contains(const Eigen::Vector3d& lo, const Eigen::Vector3
   const int m = static_cast<int>(std::ceil(params_.margin / vs));
   Eigen::Vector3i new_lo = need_lo, new_hi = need_hi;
   for (int a = 0; a < 3; ++a) {
-    if (grid_.size() > 0) {
-      new_lo[a] = need_lo[a] < cur_lo[a] ? need_lo[a] - m : cur_lo[a];
-      new_hi[a] = need_hi[a] > cur_hi[a] ? need_hi[a] + m : cur_hi[a];
-    } else {
+    if (grid_.size() == 0) {
       new_lo[a] -= m;
       new_hi[a] += m;
+    } else {
+      // Grow by the margin plus a quarter of the current size, so that a slowly revealed
+      // object does not reallocate the grid every frame; only the margin if that is too big.
+      const int n = cur_hi[a] - cur_lo[a] + 1;
+      for (const int grow : {m + n / 4, m}) {
+        new_lo[a] = need_lo[a] < cur_lo[a] ? need_lo[a] - grow : cur_lo[a];
+        new_hi[a] = need_hi[a] > cur_hi[a] ? need_hi[a] + grow : cur_hi[a];
+        if ((new_hi[a] - new_lo[a]) * vs <= params_.max_extent) break;
+      }
     }
     if ((new_hi[a] - new_lo[a]) * vs > params_.max_extent)
       throw std::invalid_argument("TsdfVolume: object larger than max_extent (" +
@@ -193,7 +199,7 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
         const Eigen::Vector2d uv = project(K, pc);
         float z = 0;
         Rgb8 col;
-        if (!patch.lookup(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())), z, col)) continue;
+        if (!patch.lookup(static_cast<int>(std::floor(uv.x() + 0.5)), static_cast<int>(std::floor(uv.y() + 0.5)), z, col)) continue;
         // Distance along the ray: the depth difference scaled by the ray's length per unit depth.
         const double ray = std::sqrt(1.0 + (pc.x() * pc.x() + pc.y() * pc.y()) / (pc.z() * pc.z()));
         const double d = (static_cast<double>(z) - pc.z()) * ray;

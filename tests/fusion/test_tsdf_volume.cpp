@@ -48,7 +48,9 @@ FusedStats fuse_sphere(double sigma, std::size_t views, std::vector<FusedPoint>*
   for (const auto& p : pts) {
     err.push_back(std::abs((p.p.cast<double>() - s.c).norm() - s.r));
     const double cosine = p.n.cast<double>().dot((p.p.cast<double>() - s.c).normalized());
-    if (sigma == 0) EXPECT_GT(cosine, 0.3) << "normal not outward";
+    if (sigma == 0) {
+      EXPECT_GT(cosine, 0.3) << "normal not outward";
+    }
     good_normals += cosine > 0.95;
     EXPECT_GT(p.confidence, 0.0f);
     EXPECT_LE(p.confidence, 1.0f);

@@ -28,6 +28,10 @@ struct FusionParams {
   double keyframe_min_fraction = 0.5;
   std::size_t min_points = 30;        ///< Instances with fewer kept points are not fused (no object id).
   float min_weight = 2.0f;            ///< Extraction (points and mesh): voxels fused from fewer views are left out (> 0).
+  /// ICP on the static surfaces only (object pixels masked out), so that moving objects cannot
+  /// drag the camera. Off: every valid pixel is used, which constrains the camera far better
+  /// where the static background is a single plane (a table) and the objects do not move.
+  bool track_static_only = true;
   void validate() const;              ///< Validates the nested parameters too.
 };
 
