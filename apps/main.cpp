@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();
   app::add_source_options(*r, run);
   app::add_pipeline_options(*r, run);
+  app::add_fusion_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
   r->add_option("--repeat", run.repeat,
                 "Play the recording N times in a row (soak tests; the outputs of a frame overwrite each other)")
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
   e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
+  e->add_flag("--fused", ev.fused, "Evaluate `run --fuse` outputs: ATE, model accuracy, completeness, identity (fused-eval.md/.json)");
   e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
   e->add_option("--compare", ev.compare,
                 "NAME=DIR: another reconstruction of the scene, drawn beside it in the plots (repeatable)");
