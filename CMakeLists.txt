@@ -61,6 +61,22 @@ add_library(objrecon_warnings INTERFACE)
 target_compile_options(objrecon_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 
+# libFuzzer targets (fuzz/, scripts/fuzz): their own build folder, clang only; builds core, io and
+# the fuzz targets with -fsanitize=fuzzer-no-link,address,undefined, and nothing else.
+option(OBJRECON_FUZZ "Build only the libFuzzer targets of fuzz/ (clang)" OFF)
+if(OBJRECON_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OBJRECON_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(src/core)
+  add_subdirectory(src/io)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 add_subdirectory(src/core)
 add_subdirectory(src/io)
 add_subdirectory(src/synth)

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/pipeline/runner.hpp"
@@ -37,6 +39,9 @@ void add_source_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--format", o.format, "auto|ycbv|tum|folder")->capture_default_str();
   cmd.add_option("--depth-scale", o.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
   cmd.add_option("--tum-intrinsics", o.tum_intrinsics, "TUM: fr1|fr2|fr3|default or a file");
+  cmd.add_option("--max-image-size", o.max_image_size,
+                 "Refuse frames larger than WxH pixels (checked in the file header, before decoding)")
+      ->capture_default_str();
 }
 
 void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
@@ -81,6 +86,19 @@ io::SourceOptions source_options(const RunCliOptions& o) {
   so.format = io::parse_format(o.format);
   so.depth_scale = o.depth_scale;
   so.tum_intrinsics = o.tum_intrinsics;
+  const std::string& m = o.max_image_size;
+  const auto x = m.find('x');
+  std::size_t used_w = 0, used_h = 0;
+  try {
+    if (x == std::string::npos) throw std::invalid_argument(m);
+    so.limits.max_image_width = std::stoi(m.substr(0, x), &used_w);
+    so.limits.max_image_height = std::stoi(m.substr(x + 1), &used_h);
+  } catch (const std::logic_error&) {
+    used_w = 0;
+  }
+  if (used_w == 0 || used_w != x || used_h == 0 || used_h != m.size() - x - 1 ||
+      so.limits.max_image_width < 1 || so.limits.max_image_height < 1)
+    throw std::invalid_argument("--max-image-size '" + m + "': expected WxH, e.g. 4096x4096");
   return so;
 }
 

@@ -22,6 +22,7 @@ struct RunCliOptions {
   std::string out = "objrecon-out";
   std::string tum_intrinsics;
   double depth_scale = 1000.0;
+  std::string max_image_size = "4096x4096";  ///< --max-image-size WxH -> SourceOptions::limits.
   std::size_t max_frames = 0;
   std::string export_format = "none";
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.

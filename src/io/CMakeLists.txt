@@ -31,7 +31,9 @@ add_library(objrecon_io
   cloud_io.cpp
   folder_source.cpp
   frame_source.cpp
+  image_header.cpp
   image_io.cpp
+  input_limits.cpp
   intrinsics_io.cpp
   mesh_io.cpp
   tum_source.cpp

@@ -146,10 +146,16 @@ void write_ply(const fs::path& path, const std::vector<ObjectPoint>& points) {
   write_bytes_atomic(path, out);
 }
 
-std::vector<ObjectPoint> read_ply(const fs::path& path) {
+std::vector<ObjectPoint> read_ply(const fs::path& path, const InputLimits& limits) {
+  check_file_size(path, limits.max_mesh_bytes, "PLY file", "max_mesh_bytes");
   const std::string bytes = read_file_bytes(path);
   std::size_t offset = 0;
   const std::size_t n = parse_header(path, bytes, offset);
+  if (n > limits.max_cloud_points) {
+    throw IoError(path.string() + ": header declares " + std::to_string(n) +
+                  " vertices, over the limit of " + std::to_string(limits.max_cloud_points) +
+                  " (InputLimits::max_cloud_points)");
+  }
   const std::size_t have = bytes.size() - offset;
   if (n > have / kPlyRecordBytes || have != n * kPlyRecordBytes) {
     const std::string expect =

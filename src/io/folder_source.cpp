@@ -40,13 +40,14 @@ struct Pair {
 class FolderSource final : public IndexedSource {
  public:
   FolderSource(fs::path dir, std::vector<Pair> pairs, CameraFile cam, fs::path cam_path,
-               double depth_scale)
+               double depth_scale, InputLimits limits)
       : IndexedSource(pairs.size()),
         dir_(std::move(dir)),
         pairs_(std::move(pairs)),
         cam_(cam),
         cam_path_(std::move(cam_path)),
-        depth_scale_(depth_scale) {}
+        depth_scale_(depth_scale),
+        limits_(limits) {}
 
   [[nodiscard]] std::string description() const override {
     return "colour/depth folder " + dir_.string() + " (" + std::to_string(pairs_.size()) +
@@ -56,7 +57,8 @@ class FolderSource final : public IndexedSource {
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
     const Pair& p = pairs_[index];
-    Frame f = read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_, DepthEncoding::Uint16OrFloat32);
+    Frame f = read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_,
+                        DepthEncoding::Uint16OrFloat32, limits_);
     if (!f.color.same_size(cam_.width, cam_.height)) {
       throw IoError(p.color.string() + ": image is " + std::to_string(f.color.width) + "x" +
                     std::to_string(f.color.height) + " but " + cam_path_.string() + " is for " +
@@ -71,6 +73,7 @@ class FolderSource final : public IndexedSource {
   CameraFile cam_;
   fs::path cam_path_;
   double depth_scale_;
+  InputLimits limits_;
 };
 
 }  // namespace
@@ -80,7 +83,7 @@ std::unique_ptr<FrameSource> open_folder(const SourceOptions& options) {
   require_directory(dir);
   const fs::path cam_path = dir / "intrinsics.json";
   require_file(cam_path, "intrinsics file");
-  const CameraFile cam = read_intrinsics_json(cam_path);
+  const CameraFile cam = read_intrinsics_json(cam_path, options.limits);
   const auto colors = images_by_stem(dir / "color");
   const auto depths = images_by_stem(dir / "depth");
   if (colors.empty()) throw IoError((dir / "color").string() + ": no colour images, so no frames");
@@ -93,7 +96,8 @@ std::unique_ptr<FrameSource> open_folder(const SourceOptions& options) {
     }
     pairs.push_back({stem, color, d->second});
   }
-  return std::make_unique<FolderSource>(dir, std::move(pairs), cam, cam_path, options.depth_scale);
+  return std::make_unique<FolderSource>(dir, std::move(pairs), cam, cam_path, options.depth_scale,
+                                        options.limits);
 }
 
 }  // namespace objrecon::io::detail

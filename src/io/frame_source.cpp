@@ -38,13 +38,14 @@ std::vector<fs::path> list_files(const fs::path& dir) {
 }
 
 Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
-                const Intrinsics& K, double depth_scale, DepthEncoding accepted) {
+                const Intrinsics& K, double depth_scale, DepthEncoding accepted,
+                const InputLimits& limits) {
   Frame frame;
   frame.id = id;
   frame.source = color.string();
   frame.intrinsics = K;
-  frame.color = read_color(color);
-  frame.depth = read_depth(depth, depth_scale, accepted);
+  frame.color = read_color(color, limits);
+  frame.depth = read_depth(depth, depth_scale, accepted, limits);
   if (frame.depth.same_size(frame.color)) return frame;
   throw IoError(depth.string() + ": depth is " + std::to_string(frame.depth.width) + "x" +
                 std::to_string(frame.depth.height) + " but colour " + frame.source + " is " +
@@ -109,6 +110,7 @@ void SourceOptions::validate() const {
   if (!(std::isfinite(tum_max_dt) && tum_max_dt >= 0)) {
     throw std::invalid_argument("SourceOptions: tum_max_dt must be finite and >= 0 (seconds)");
   }
+  limits.validate();
 }
 
 Format detect_format(const fs::path& path) {

@@ -1,13 +1,17 @@
 #include "objrecon/io/image_io.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "objrecon/io/atomic_file.hpp"
+#include "image_header.hpp"
 #include "objrecon/io/frame_source.hpp"
 
 namespace objrecon::io {
@@ -51,11 +55,41 @@ void check_png_chunks(const fs::path& path, const std::string& bytes) {
   fail(path, "truncated PNG (no IEND chunk)");
 }
 
+/// The first `n` bytes of a file (fewer when it is shorter); "" when it cannot be opened (the
+/// whole-file read that follows reports why).
+std::string read_prefix(const fs::path& path, std::size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  std::string out(n, '\0');
+  if (!in) return {};
+  in.read(out.data(), static_cast<std::streamsize>(n));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return out;
+}
+
+void check_dims(const fs::path& path, std::uint64_t w, std::uint64_t h, const InputLimits& lim) {
+  if (w <= static_cast<std::uint64_t>(lim.max_image_width) &&
+      h <= static_cast<std::uint64_t>(lim.max_image_height))
+    return;
+  fail(path, "image is " + std::to_string(w) + "x" + std::to_string(h) +
+                 " pixels, over the limit of " + std::to_string(lim.max_image_width) + "x" +
+                 std::to_string(lim.max_image_height) +
+                 " (InputLimits::max_image_width/height, --max-image-size)");
+}
+
 /// Decodes an image file. The bytes are read by us so that a missing file, an unreadable file and
-/// a corrupt file give distinct messages (and OpenCV never prints).
-cv::Mat decode(const fs::path& path, int flags) {
+/// a corrupt file give distinct messages (and OpenCV never prints). The file size and, for the
+/// formats image_header.hpp knows, the width and height are checked against `lim` first.
+cv::Mat decode(const fs::path& path, int flags, const InputLimits& lim) {
+  check_file_size(path, lim.max_image_bytes, "image file", "max_image_bytes");
+  constexpr std::size_t kHead = 64 * 1024;  // holds the header of every format probed
+  std::optional<detail::ImageDims> dims = detail::probe_image_dims(read_prefix(path, kHead));
+  if (dims) check_dims(path, dims->width, dims->height, lim);
   const std::string bytes = read_file_bytes(path);
   if (bytes.empty()) fail(path, "file is empty");
+  if (!dims && bytes.size() > kHead) {  // e.g. a JPEG whose frame header is further in
+    dims = detail::probe_image_dims(bytes);
+    if (dims) check_dims(path, dims->width, dims->height, lim);
+  }
   check_png_chunks(path, bytes);
   const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
   cv::Mat img;
@@ -65,6 +99,7 @@ cv::Mat decode(const fs::path& path, int flags) {
     fail(path, std::string("cannot decode image: ") + e.what());
   }
   if (img.empty()) fail(path, "cannot decode image (corrupt or unsupported format)");
+  check_dims(path, static_cast<std::uint64_t>(img.cols), static_cast<std::uint64_t>(img.rows), lim);
   return img;
 }
 
@@ -100,8 +135,8 @@ LabelImage to_labels(const fs::path& path, const cv::Mat& m, bool allow8) {
 
 }  // namespace
 
-ColorImage read_color(const fs::path& path) {
-  const cv::Mat m = decode(path, cv::IMREAD_COLOR);
+ColorImage read_color(const fs::path& path, const InputLimits& limits) {
+  const cv::Mat m = decode(path, cv::IMREAD_COLOR, limits);
   if (m.type() != CV_8UC3) fail(path, "expected an 8-bit colour image, got " + type_name(m));
   ColorImage out(m.cols, m.rows);
   cv::Mat dst = wrap(out, CV_8UC3);
@@ -109,11 +144,12 @@ ColorImage read_color(const fs::path& path) {
   return out;
 }
 
-DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted) {
+DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted,
+                      const InputLimits& limits) {
   if (!(std::isfinite(scale) && scale > 0)) {
     throw std::invalid_argument("read_depth: depth scale must be finite and positive");
   }
-  const cv::Mat m = decode(path, cv::IMREAD_UNCHANGED);
+  const cv::Mat m = decode(path, cv::IMREAD_UNCHANGED, limits);
   const bool allow_float = accepted == DepthEncoding::Uint16OrFloat32;
   const std::string expected = allow_float ? "16-bit unsigned or 32-bit float" : "16-bit unsigned";
   if (m.channels() != 1)
@@ -135,12 +171,12 @@ DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted
   return out;
 }
 
-LabelImage read_label_png(const fs::path& path) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED), true);
+LabelImage read_label_png(const fs::path& path, const InputLimits& limits) {
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits), true);
 }
 
-LabelImage read_label_png16(const fs::path& path) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED), false);
+LabelImage read_label_png16(const fs::path& path, const InputLimits& limits) {
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits), false);
 }
 
 void write_label_png16(const fs::path& path, const LabelImage& labels) {

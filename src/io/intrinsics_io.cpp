@@ -37,7 +37,8 @@ int dimension(const fs::path& path, const nlohmann::json& j, const char* key) {
 
 }  // namespace
 
-CameraFile read_intrinsics_json(const fs::path& path) {
+CameraFile read_intrinsics_json(const fs::path& path, const InputLimits& limits) {
+  check_file_size(path, limits.max_text_bytes, "intrinsics file", "max_text_bytes");
   const std::string text = read_file_bytes(path);
   nlohmann::json j;
   try {
@@ -83,10 +84,11 @@ void write_intrinsics_json(const fs::path& path, const CameraFile& camera) {
   write_text_atomic(path, j.dump(1, '\t') + "\n");
 }
 
-CameraFile read_intrinsics_file(const fs::path& path) {
+CameraFile read_intrinsics_file(const fs::path& path, const InputLimits& limits) {
+  check_file_size(path, limits.max_text_bytes, "intrinsics file", "max_text_bytes");
   const std::string text = read_file_bytes(path);
   const auto first = text.find_first_not_of(" \t\r\n");
-  if (first != std::string::npos && text[first] == '{') return read_intrinsics_json(path);
+  if (first != std::string::npos && text[first] == '{') return read_intrinsics_json(path, limits);
   std::istringstream in(text);
   std::vector<double> vals;
   std::string tok;

@@ -27,7 +27,7 @@ std::string_view next_token(std::string_view line, std::size_t& pos) {
 
 class ObjParser {
  public:
-  explicit ObjParser(fs::path path) : path_(std::move(path)) {}
+  ObjParser(fs::path path, const InputLimits& limits) : path_(std::move(path)), limits_(limits) {}
 
   TriangleMesh parse(const std::string& text) {
     std::size_t pos = 0;
@@ -90,12 +90,20 @@ class ObjParser {
   }
 
   void vertex(std::string_view s, std::size_t& pos) {
+    if (mesh_.vertices.size() >= limits_.max_mesh_vertices) {
+      fail("more than " + std::to_string(limits_.max_mesh_vertices) +
+           " vertices (InputLimits::max_mesh_vertices)");
+    }
     Eigen::Vector3f p;
     for (int k = 0; k < 3; ++k) p(k) = number(next_token(s, pos), "vertex coordinate");
     mesh_.vertices.push_back(p);  // optional w / colour values are ignored
   }
 
   void tex_coord(std::string_view s, std::size_t& pos) {
+    if (mesh_.uvs.size() >= limits_.max_mesh_vertices) {
+      fail("more than " + std::to_string(limits_.max_mesh_vertices) +
+           " texture coordinates (InputLimits::max_mesh_vertices)");
+    }
     Eigen::Vector2f t;
     for (int k = 0; k < 2; ++k) t(k) = number(next_token(s, pos), "texture coordinate");
     mesh_.uvs.push_back(t);  // an optional w is ignored
@@ -136,6 +144,10 @@ class ObjParser {
     }
     if (corners_.size() < 3)
       fail("face with " + std::to_string(corners_.size()) + " corners (need 3 or more)");
+    if (corners_.size() - 2 > limits_.max_mesh_faces - mesh_.faces.size()) {
+      fail("more than " + std::to_string(limits_.max_mesh_faces) +
+           " triangles (InputLimits::max_mesh_faces)");
+    }
     for (const auto& c : corners_) uvs_complete_ = uvs_complete_ && c.second >= 0;
     for (std::size_t k = 1; k + 1 < corners_.size(); ++k) {
       mesh_.faces.emplace_back(corners_[0].first, corners_[k].first, corners_[k + 1].first);
@@ -145,6 +157,7 @@ class ObjParser {
   }
 
   fs::path path_;
+  InputLimits limits_;
   std::size_t line_no_ = 0;
   TriangleMesh mesh_;
   std::vector<std::pair<int, int>> corners_;
@@ -154,9 +167,10 @@ class ObjParser {
 
 }  // namespace
 
-TriangleMesh read_obj(const fs::path& path) {
+TriangleMesh read_obj(const fs::path& path, const InputLimits& limits) {
+  check_file_size(path, limits.max_mesh_bytes, "OBJ file", "max_mesh_bytes");
   const std::string text = read_file_bytes(path);
-  return ObjParser(path).parse(text);
+  return ObjParser(path, limits).parse(text);
 }
 
 }  // namespace objrecon::io

@@ -25,9 +25,10 @@ void require_file(const fs::path& file, const std::string& what);
 [[nodiscard]] std::vector<fs::path> list_files(const fs::path& dir);
 /// Reads one colour/depth pair into a frame (id, source, intrinsics, colour, depth in metres =
 /// value / depth_scale). Throws IoError naming the file: unreadable images, a depth pixel type
-/// `accepted` does not allow, or colour and depth of different sizes.
+/// `accepted` does not allow, colour and depth of different sizes, or either over `limits`.
 [[nodiscard]] Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
-                              const Intrinsics& K, double depth_scale, DepthEncoding accepted);
+                              const Intrinsics& K, double depth_scale, DepthEncoding accepted,
+                              const InputLimits& limits);
 /// Throws IoError naming the file when frame.intrinsics fail Intrinsics::validate.
 void require_valid(const Intrinsics& K, const fs::path& origin);
 

@@ -26,7 +26,8 @@ struct Entry {
 };
 
 /// Parses "timestamp path" lines; '#' starts a comment line.
-std::vector<Entry> read_list(const fs::path& seq, const fs::path& list) {
+std::vector<Entry> read_list(const fs::path& seq, const fs::path& list, const InputLimits& limits) {
+  check_file_size(list, limits.max_text_bytes, "TUM list", "max_text_bytes");
   const std::string text = read_file_bytes(list);
   std::vector<Entry> out;
   std::istringstream in(text);
@@ -64,7 +65,7 @@ Intrinsics tum_intrinsics(const SourceOptions& o) {
   if (s.empty()) {
     std::error_code ec;
     const fs::path json = o.path / "intrinsics.json";
-    if (fs::exists(json, ec)) return read_intrinsics_json(json).intrinsics;
+    if (fs::exists(json, ec)) return read_intrinsics_json(json, o.limits).intrinsics;
     return {525.0, 525.0, 319.5, 239.5, 0};
   }
   const fs::path file(s);
@@ -73,7 +74,7 @@ Intrinsics tum_intrinsics(const SourceOptions& o) {
     throw IoError(file.string() +
                   ": TUM intrinsics is neither fr1/fr2/fr3/default nor an existing file");
   }
-  return read_intrinsics_file(file).intrinsics;
+  return read_intrinsics_file(file, o.limits).intrinsics;
 }
 
 struct Pair {
@@ -83,12 +84,14 @@ struct Pair {
 
 class TumSource final : public IndexedSource {
  public:
-  TumSource(fs::path seq, std::vector<Pair> pairs, Intrinsics K, std::size_t n_rgb)
+  TumSource(fs::path seq, std::vector<Pair> pairs, Intrinsics K, std::size_t n_rgb,
+            InputLimits limits)
       : IndexedSource(pairs.size()),
         seq_(std::move(seq)),
         pairs_(std::move(pairs)),
         K_(K),
-        n_rgb_(n_rgb) {}
+        n_rgb_(n_rgb),
+        limits_(limits) {}
 
   [[nodiscard]] std::string description() const override {
     return "TUM RGB-D sequence " + seq_.string() + " (" + std::to_string(pairs_.size()) +
@@ -98,7 +101,7 @@ class TumSource final : public IndexedSource {
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
     const Pair& p = pairs_[index];
-    return read_rgbd(p.id, p.color, p.depth, K_, kTumDepthScale, DepthEncoding::Uint16);
+    return read_rgbd(p.id, p.color, p.depth, K_, kTumDepthScale, DepthEncoding::Uint16, limits_);
   }
 
  private:
@@ -106,6 +109,7 @@ class TumSource final : public IndexedSource {
   std::vector<Pair> pairs_;
   Intrinsics K_;
   std::size_t n_rgb_;
+  InputLimits limits_;
 };
 
 }  // namespace
@@ -119,8 +123,8 @@ std::unique_ptr<FrameSource> open_tum(const SourceOptions& options) {
   const Intrinsics K = tum_intrinsics(options);
   require_valid(K, options.tum_intrinsics.empty() ? seq : fs::path(options.tum_intrinsics));
 
-  const std::vector<Entry> rgb = read_list(seq, rgb_list);
-  std::vector<Entry> depth = read_list(seq, depth_list);
+  const std::vector<Entry> rgb = read_list(seq, rgb_list, options.limits);
+  std::vector<Entry> depth = read_list(seq, depth_list, options.limits);
   std::sort(depth.begin(), depth.end(), [](const Entry& a, const Entry& b) { return a.t < b.t; });
 
   std::vector<Pair> pairs;
@@ -139,7 +143,7 @@ std::unique_ptr<FrameSource> open_tum(const SourceOptions& options) {
     throw IoError(rgb_list.string() + ": no rgb frame has a depth frame in " + depth_list.string() +
                   " within " + std::to_string(options.tum_max_dt) + " s");
   }
-  return std::make_unique<TumSource>(seq, std::move(pairs), K, rgb.size());
+  return std::make_unique<TumSource>(seq, std::move(pairs), K, rgb.size(), options.limits);
 }
 
 }  // namespace objrecon::io::detail

@@ -37,8 +37,9 @@ void append(const matvar_t& v, std::size_t n, std::vector<double>& out) {
 
 class MetaReader {
  public:
-  explicit MetaReader(fs::path path) : path_(std::move(path)) {
+  MetaReader(fs::path path, const InputLimits& limits) : path_(std::move(path)), limits_(limits) {
     if (!fs::exists(path_)) fail("file does not exist");
+    check_file_size(path_, limits_.max_mat_bytes, "meta file", "max_mat_bytes");
     mat_.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) fail("cannot open as a MATLAB file (corrupt or not a .mat file)");
   }
@@ -47,16 +48,37 @@ class MetaReader {
     throw IoError(path_.string() + ": " + what);
   }
 
+  /// Element count of `name` from its header alone; fails over limits_.max_mat_elements.
+  void check_size(const char* name, const std::string& var) const {
+    VarPtr info(Mat_VarReadInfo(mat_.get(), name));
+    if (!info) fail(var + " is missing or unreadable");
+    if (info->rank < 0 || (info->rank > 0 && info->dims == nullptr))
+      fail(var + " has a corrupt header");
+    std::uint64_t n = 1;
+    std::string dims;
+    for (int i = 0; i < info->rank; ++i) {
+      const std::uint64_t d = info->dims[i];
+      dims += (i ? "x" : "") + std::to_string(d);
+      n = (d != 0 && n > limits_.max_mat_elements / d) ? limits_.max_mat_elements + 1 : n * d;
+    }
+    if (n > limits_.max_mat_elements) {
+      fail(var + " is " + dims + ", over the limit of " +
+           std::to_string(limits_.max_mat_elements) + " elements (InputLimits::max_mat_elements)");
+    }
+  }
+
   Array read(const char* name) const {
-    VarPtr v(Mat_VarRead(mat_.get(), name));
     const std::string var = std::string("variable '") + name + "'";
+    check_size(name, var);
+    VarPtr v(Mat_VarRead(mat_.get(), name));
     if (!v) fail(var + " is missing or unreadable");
     Array a;
-    std::size_t n = 1;
+    std::uint64_t n = 1;
     for (int i = 0; i < v->rank; ++i) {
       a.dims.push_back(v->dims[i]);
       n *= v->dims[i];
     }
+    if (n > limits_.max_mat_elements) fail(var + " changed size between its header and its data");
     if (v->isComplex) fail(var + " is complex, expected a real numeric array");
     const std::size_t elem = Mat_SizeOfClass(v->class_type);
     if (v->class_type < MAT_C_DOUBLE || v->class_type > MAT_C_UINT64 || elem == 0) {
@@ -105,6 +127,7 @@ class MetaReader {
 
  private:
   fs::path path_;
+  InputLimits limits_;
   MatPtr mat_;
 };
 
@@ -169,8 +192,8 @@ std::vector<ObjectPose> poses(const MetaReader& r, const Array& ids, const Array
 
 }  // namespace
 
-YcbvMeta read_ycbv_meta(const fs::path& path) {
-  const MetaReader r(path);
+YcbvMeta read_ycbv_meta(const fs::path& path, const InputLimits& limits) {
+  const MetaReader r(path, limits);
   YcbvMeta meta;
   meta.intrinsics = intrinsics(r, r.read("intrinsic_matrix"));
   const Array f = r.read("factor_depth");

@@ -37,8 +37,11 @@ std::vector<std::string> read_class_names(const fs::path& models) {
 
 class YcbvSource final : public IndexedSource {
  public:
-  YcbvSource(fs::path scene, std::vector<std::string> stems)
-      : IndexedSource(stems.size()), scene_(std::move(scene)), stems_(std::move(stems)) {
+  YcbvSource(fs::path scene, std::vector<std::string> stems, InputLimits limits)
+      : IndexedSource(stems.size()),
+        scene_(std::move(scene)),
+        stems_(std::move(stems)),
+        limits_(limits) {
     models_ = find_models_dir(scene_);
     if (models_) names_ = read_class_names(*models_);
   }
@@ -59,11 +62,12 @@ class YcbvSource final : public IndexedSource {
     require_file(depth, "depth image");
     require_file(meta_path, "meta file");
 
-    const YcbvMeta meta = read_ycbv_meta(meta_path);
-    Frame f = read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth, DepthEncoding::Uint16);
+    const YcbvMeta meta = read_ycbv_meta(meta_path, limits_);
+    Frame f = read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth,
+                        DepthEncoding::Uint16, limits_);
     std::error_code ec;
     if (fs::exists(label, ec)) {
-      f.gt_label = read_label_png(label);
+      f.gt_label = read_label_png(label, limits_);
       if (!f.gt_label->same_size(f.color)) {
         throw IoError(label.string() + ": label is " + std::to_string(f.gt_label->width) + "x" +
                       std::to_string(f.gt_label->height) + " but colour " + f.source + " is " +
@@ -84,6 +88,7 @@ class YcbvSource final : public IndexedSource {
  private:
   fs::path scene_;
   std::vector<std::string> stems_;
+  InputLimits limits_;
   std::optional<fs::path> models_;
   std::vector<std::string> names_;
 };
@@ -109,7 +114,7 @@ std::unique_ptr<FrameSource> open_ycbv(const SourceOptions& options) {
     require_file(scene / (s + "-depth.png"), "depth image of frame " + s);
     require_file(scene / (s + "-meta.mat"), "meta file of frame " + s);
   }
-  return std::make_unique<YcbvSource>(scene, std::move(stems));
+  return std::make_unique<YcbvSource>(scene, std::move(stems), options.limits);
 }
 
 }  // namespace objrecon::io::detail

@@ -8,3 +8,11 @@ objrecon_add_test(test_io_intrinsics SOURCES test_intrinsics_io.cpp
 objrecon_add_test(test_io_ycbv SOURCES test_ycbv_source.cpp LIBS objrecon::io objrecon_io_opencv objrecon_io_matio)
 objrecon_add_test(test_io_tum_folder SOURCES test_tum_folder_source.cpp
                   LIBS objrecon::io objrecon_io_opencv objrecon_io_matio)
+objrecon_add_test(test_io_limits SOURCES test_input_limits.cpp
+                  LIBS objrecon::io objrecon_io_opencv objrecon_io_matio)
+target_include_directories(test_io_limits PRIVATE ${PROJECT_SOURCE_DIR}/src/io)  # image_header.hpp
+# Oversized inputs through the objrecon CLI, under an address-space cap (limits_cli.sh).
+add_test(NAME io_limits_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/limits_cli.sh $<TARGET_FILE:objrecon> ${PROJECT_SOURCE_DIR}/../shared/data
+                 ${CMAKE_CURRENT_BINARY_DIR}/limits_cli_tmp)
+set_tests_properties(io_limits_cli PROPERTIES SKIP_REGULAR_EXPRESSION "objrecon-skip:" TIMEOUT 300)

@@ -160,7 +160,8 @@ TEST_F(ReadPlyRejects, BadMagicCountAndSizes) {
   EXPECT_CONTAINS(error_for(kHeader, 45), "truncated");
   EXPECT_CONTAINS(error_for(kHeader, 47), "trailing bytes");
   EXPECT_CONTAINS(error_for(replace(kHeader, "vertex 2", "vertex 99999999999999999"), 46),
-                  "truncated");
+                  "header declares 99999999999999999 vertices, over the limit");  // input_limits.hpp
+  EXPECT_CONTAINS(error_for(replace(kHeader, "vertex 2", "vertex 16777216"), 46), "truncated");
   EXPECT_CONTAINS(error_for(kHeader.substr(0, kHeader.size() - 11), 0), "end_header");
 }
 

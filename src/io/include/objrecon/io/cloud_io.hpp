@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "objrecon/core/types.hpp"
+#include "objrecon/io/input_limits.hpp"
 
 namespace objrecon::io {
 
@@ -38,7 +39,9 @@ void write_pcd(const std::filesystem::path& path, const std::vector<ObjectPoint>
 
 /// Reads a file in exactly the layout above (comment / obj_info header lines are allowed, and the
 /// type names float32 / uint8 / uint16 are accepted as synonyms). Any other layout, a truncated
-/// file or trailing bytes throw IoError naming the file and the problem.
-[[nodiscard]] std::vector<ObjectPoint> read_ply(const std::filesystem::path& path);
+/// file or trailing bytes throw IoError naming the file and the problem, as do a file larger than
+/// limits.max_mesh_bytes and a header declaring more than limits.max_cloud_points vertices.
+[[nodiscard]] std::vector<ObjectPoint> read_ply(const std::filesystem::path& path,
+                                                const InputLimits& limits = {});
 
 }  // namespace objrecon::io

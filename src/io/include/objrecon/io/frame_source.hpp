@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "objrecon/core/types.hpp"
+#include "objrecon/io/input_limits.hpp"
 
 namespace objrecon::io {
 
@@ -35,9 +36,12 @@ struct SourceOptions {
   std::string tum_intrinsics;
   /// TUM: the largest |t_rgb - t_depth| accepted when associating, seconds.
   double tum_max_dt = 0.020;
+  /// Bounds on every file the source reads (frame size 4096x4096, file sizes, meta.mat arrays);
+  /// see input_limits.hpp.
+  InputLimits limits;
 
-  /// Throws std::invalid_argument unless depth_scale is finite and > 0 and tum_max_dt is finite
-  /// and >= 0. open_source calls it.
+  /// Throws std::invalid_argument unless depth_scale is finite and > 0, tum_max_dt is finite
+  /// and >= 0 and limits.validate() passes. open_source calls it.
   void validate() const;
 };
 

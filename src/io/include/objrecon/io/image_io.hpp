@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "objrecon/core/types.hpp"
+#include "objrecon/io/input_limits.hpp"
 
 namespace objrecon::io {
 
@@ -14,18 +15,26 @@ enum class DepthEncoding {
   Uint16OrFloat32  ///< Also 32-bit float, already in metres (scale ignored).
 };
 
+// Every reader refuses a file larger than limits.max_image_bytes and an image wider or taller than
+// limits.max_image_width / max_image_height, from the file's header before decoding where the
+// format is PNG, JPEG, BMP, TIFF or PNM/PFM (input_limits.hpp).
+
 /// Reads an 8-bit colour image (PNG, JPEG, ...); grey and BGRA files are converted to RGB.
-[[nodiscard]] ColorImage read_color(const std::filesystem::path& path);
+[[nodiscard]] ColorImage read_color(const std::filesystem::path& path,
+                                    const InputLimits& limits = {});
 
 /// Reads a single-channel depth image: metres = value / scale (16-bit), 0 = invalid. Float
 /// depth that is non-finite or negative becomes 0. Rejects 8-bit and multi-channel files.
 [[nodiscard]] DepthImage read_depth(const std::filesystem::path& path, double scale,
-                                    DepthEncoding accepted = DepthEncoding::Uint16);
+                                    DepthEncoding accepted = DepthEncoding::Uint16,
+                                    const InputLimits& limits = {});
 
 /// Reads a single-channel 8- or 16-bit label image.
-[[nodiscard]] LabelImage read_label_png(const std::filesystem::path& path);
+[[nodiscard]] LabelImage read_label_png(const std::filesystem::path& path,
+                                        const InputLimits& limits = {});
 /// Reads a single-channel 16-bit label image; rejects every other pixel type.
-[[nodiscard]] LabelImage read_label_png16(const std::filesystem::path& path);
+[[nodiscard]] LabelImage read_label_png16(const std::filesystem::path& path,
+                                          const InputLimits& limits = {});
 
 /// Writes a 16-bit grey PNG with fast (level 1) compression.
 void write_label_png16(const std::filesystem::path& path, const LabelImage& labels);

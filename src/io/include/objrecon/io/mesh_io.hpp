@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "objrecon/core/mesh.hpp"
+#include "objrecon/io/input_limits.hpp"
 
 namespace objrecon::io {
 
@@ -14,6 +15,9 @@ namespace objrecon::io {
 /// vertex (texture coordinate) read so far. Polygons are triangulated as fans (a b c,
 /// a c d, ...). Throws IoError naming the file and line for a bad number, a face with fewer than
 /// three corners or an index outside the vertex (texture coordinate) list, and for a file without faces.
-[[nodiscard]] TriangleMesh read_obj(const std::filesystem::path& path);
+/// Also refused: a file larger than limits.max_mesh_bytes, more than limits.max_mesh_vertices
+/// vertices (or texture coordinates) and more than limits.max_mesh_faces triangles.
+[[nodiscard]] TriangleMesh read_obj(const std::filesystem::path& path,
+                                    const InputLimits& limits = {});
 
 }  // namespace objrecon::io

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "objrecon/core/types.hpp"
+#include "objrecon/io/input_limits.hpp"
 
 namespace objrecon::io {
 
@@ -17,7 +18,10 @@ struct YcbvMeta {
 /// Reads `intrinsic_matrix`, `factor_depth`, `cls_indexes` and `poses` (any numeric class).
 /// Throws IoError naming the file for an unreadable file, a missing or malformed variable,
 /// invalid intrinsics, a non-positive factor_depth, a pose that is not a rotation, or class
-/// ids that are not positive integers. Other variables (vertmap, ...) are not read.
-[[nodiscard]] YcbvMeta read_ycbv_meta(const std::filesystem::path& path);
+/// ids that are not positive integers. Other variables (vertmap, ...) are not read. A file larger
+/// than limits.max_mat_bytes, and a variable whose header declares more than
+/// limits.max_mat_elements elements, are refused before any data is read.
+[[nodiscard]] YcbvMeta read_ycbv_meta(const std::filesystem::path& path,
+                                      const InputLimits& limits = {});
 
 }  // namespace objrecon::io
