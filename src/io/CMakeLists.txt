@@ -35,6 +35,7 @@ add_library(objrecon_io
   image_io.cpp
   input_limits.cpp
   intrinsics_io.cpp
+  mat_check.cpp
   mesh_io.cpp
   tum_source.cpp
   ycbv_meta.cpp
@@ -43,8 +44,10 @@ add_library(objrecon_io
 add_library(objrecon::io ALIAS objrecon_io)
 target_include_directories(objrecon_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+find_package(ZLIB REQUIRED)  # mat_check.cpp inflates the headers of compressed .mat variables
 target_link_libraries(objrecon_io PUBLIC objrecon::core
-                      PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)
+                      PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json ZLIB::ZLIB
+                              objrecon_warnings)
 
 # Live sources (owned by the viz work): a fake device that replays a recording at 30 Hz, and a
 # Kinect v1 source through libfreenect when that is installed. objrecon::io_live carries their

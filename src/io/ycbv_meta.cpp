@@ -7,6 +7,8 @@
 #include <memory>
 #include <string>
 
+#include "mat_check.hpp"
+#include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/frame_source.hpp"
 
 namespace objrecon::io {
@@ -40,6 +42,10 @@ class MetaReader {
   MetaReader(fs::path path, const InputLimits& limits) : path_(std::move(path)), limits_(limits) {
     if (!fs::exists(path_)) fail("file does not exist");
     check_file_size(path_, limits_.max_mat_bytes, "meta file", "max_mat_bytes");
+    // libmatio trusts the sizes in variable headers (a name length of 2 GB is allocated as
+    // such); check them first.
+    const std::string problem = detail::check_mat5(read_file_bytes(path_));
+    if (!problem.empty()) fail(problem);
     mat_.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) fail("cannot open as a MATLAB file (corrupt or not a .mat file)");
   }
@@ -62,8 +68,8 @@ class MetaReader {
       n = (d != 0 && n > limits_.max_mat_elements / d) ? limits_.max_mat_elements + 1 : n * d;
     }
     if (n > limits_.max_mat_elements) {
-      fail(var + " is " + dims + ", over the limit of " +
-           std::to_string(limits_.max_mat_elements) + " elements (InputLimits::max_mat_elements)");
+      fail(var + " is " + dims + ", over the limit of " + std::to_string(limits_.max_mat_elements) +
+           " elements (InputLimits::max_mat_elements)");
     }
   }
 

@@ -20,6 +20,7 @@ namespace {
 using objrecon::testing::io_error;
 using objrecon::testing::TempDir;
 using objrecon::testing::write_bytes;
+namespace fs = std::filesystem;
 
 std::string encode(const cv::Mat& m, const std::string& ext) {
   std::vector<uchar> buf;
@@ -184,6 +185,41 @@ TEST(InputLimits, RefusesAMatVariableWithAbsurdDimensionsFromItsHeader) {
                   "variable 'poses' is 3x4x2, over the limit of 23 elements");
   lim.max_mat_bytes = 64;
   EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(tmp / "meta.mat", lim); }), "meta file is");
+}
+
+// Found by fuzz_ycbv_meta (fuzz/found/fuzz_ycbv_meta/matio-name-length-2GB.mat): a variable's name
+// element claiming 0x74616572 bytes made libmatio's Mat_VarReadInfo malloc 1.95 GB.
+TEST(MatCheck, RefusesHeaderSizesThatLibmatioWouldAllocate) {
+  TempDir tmp;
+  std::string m = mat_claiming("intrinsic_matrix", 3, 3);
+  const std::size_t name_len = 128 + 8 + 16 + 16 + 4;  // the name element's length word
+  ASSERT_EQ(m.substr(name_len - 4, 4), le32(1));
+  write_bytes(tmp / "name.mat", m.substr(0, name_len) + le32(0x74616572u) + m.substr(name_len + 4));
+  EXPECT_CONTAINS(
+      io_error([&] { (void)read_ycbv_meta(tmp / "name.mat"); }),
+      (tmp / "name.mat").string() + ": a variable has a corrupt name (element at byte 128)");
+  const fs::path found =
+      fs::path(OBJRECON_SOURCE_DIR) / "fuzz/found/fuzz_ycbv_meta/matio-name-length-2GB.mat";
+  EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(found); }), "a variable has a corrupt name");
+  // An element claiming more bytes than the file has.
+  write_bytes(tmp / "long.mat", m.substr(0, 132) + le32(1u << 30) + m.substr(136));
+  EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(tmp / "long.mat"); }),
+                  "truncated (an element at byte 128 claims 1073741824 bytes");
+  // A cell array (class 1): libmatio would allocate one pointer per claimed element.
+  std::string cell = m;
+  cell[128 + 16] = 1;
+  write_bytes(tmp / "cell.mat", cell);
+  EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(tmp / "cell.mat"); }),
+                  "cell, struct, object or sparse array (class 1)");
+  // A v7.3 (HDF5) header is not handed to libmatio's HDF5 reader.
+  std::string v73 = m;
+  v73[125] = 2;
+  write_bytes(tmp / "v73.mat", v73);
+  EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(tmp / "v73.mat"); }),
+                  "cannot open as a MATLAB file (version 2; only v5 is read");
+  // A compressed file written by libmatio passes the check.
+  objrecon::testing::write_meta(tmp / "meta.mat", {});
+  EXPECT_EQ(read_ycbv_meta(tmp / "meta.mat").poses.size(), 2u);
 }
 
 TEST(InputLimits, RefusesTextFilesOverTheirBound) {

@@ -120,7 +120,7 @@ TEST(YcbvMeta, TruncatedRealMetaFails) {
   objrecon::testing::write_bytes(tmp / "t.mat", full.substr(0, 1000));  // cut inside vertmap
   const std::string m = io_error([&] { (void)read_ycbv_meta(tmp / "t.mat"); });
   EXPECT_CONTAINS(m, "t.mat");
-  EXPECT_CONTAINS(m, "'poses' is missing or unreadable");
+  EXPECT_CONTAINS(m, "truncated (an element at byte 518 claims");  // mat_check.hpp, before libmatio
 }
 
 // ---------------------------------------------------------------------------- scene fixtures
