@@ -17,3 +17,4 @@ target_compile_definitions(bench_yolact PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_S
                            OBJRECON_PARITY_DIR="${PROJECT_BINARY_DIR}/tests/segment_dnn/parity")
 objrecon_add_bench(bench_vjtr_learned SOURCES bench_vjtr_learned.cpp LIBS objrecon::vjtr_dnn objrecon::io objrecon::segment)
 target_compile_definitions(bench_vjtr_learned PRIVATE OBJRECON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+objrecon_add_bench(bench_input_limits SOURCES bench_input_limits.cpp LIBS objrecon::io)

@@ -24,7 +24,7 @@ cap_for() {  # cap_for ARGS...  -> sets $cap (KiB)
   fi
   while [ $((hi - lo)) -gt 32768 ]; do
     mid=$(((lo + hi) / 2))
-    if (ulimit -v "$mid"; timeout 5 "$bin" "$@" >/dev/null 2>&1; [ $? -eq 1 ]); then hi=$mid; else lo=$mid; fi
+    if (ulimit -v "$mid"; timeout 5 "$bin" "$@" >/dev/null 2>&1; [ $? -eq 1 ]) 2>/dev/null; then hi=$mid; else lo=$mid; fi
   done
   cap=$((hi + 50 * 1024))
   echo "address-space cap $((cap / 1024)) MiB (the small corrupt case runs in $((hi / 1024)) MiB)"
