@@ -38,7 +38,10 @@ VjtrModelMeta parse_meta(const std::string& text, const std::string& name) {
     throw bad(std::string("not JSON (") + e.what() + ")");
   }
   if (!j.is_object()) throw bad("not a JSON object");
-  if (j.value("format", std::string()) != "objrecon-vjtr")
+  // Checked by type first: json::value() throws a type_error (not a runtime_error, and without
+  // the file name) for a "format" that is not a string (fuzz/found/fuzz_vjtr_model/).
+  const auto format = j.find("format");
+  if (format == j.end() || !format->is_string() || format->get<std::string>() != "objrecon-vjtr")
     throw bad("\"format\" is not \"objrecon-vjtr\"");
   VjtrModelMeta m;
   try {

@@ -66,6 +66,10 @@ TEST(VjtrModelFile, RejectsMalformedFiles) {
   EXPECT_NE(meta_with("[3, 4, 5, 6]", "[3, 3]").find("distinct"), std::string::npos);
   EXPECT_NE(meta_with("\"size\": 64", "\"size\": 48").find("multiple of 32"), std::string::npos);
   EXPECT_NE(meta_with("objrecon-vjtr", "yolact").find("\"format\""), std::string::npos);
+  // Found with fuzz_vjtr_model (fuzz/found/fuzz_vjtr_model/format-not-a-string.vjtr): a number
+  // as "format" escaped as nlohmann's type_error, without the file name.
+  EXPECT_EQ(meta_with("\"objrecon-vjtr\"", "1"),
+            "m.vjtr: bad metadata: \"format\" is not \"objrecon-vjtr\"");
   EXPECT_NE(meta_with("\"scale_m\": 0.05,", "").find("scale_m"), std::string::npos);
   EXPECT_TRUE(what_of(good).empty());
 }
