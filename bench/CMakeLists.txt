@@ -21,3 +21,4 @@ target_compile_definitions(bench_vjtr_learned PRIVATE OBJRECON_SOURCE_DIR="${PRO
 add_executable(alloc_count alloc_count.cpp)
 target_link_libraries(alloc_count PRIVATE objrecon::segment objrecon::io objrecon::core objrecon_warnings)
 target_compile_definitions(alloc_count PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+objrecon_add_bench(bench_input_limits SOURCES bench_input_limits.cpp LIBS objrecon::io)
