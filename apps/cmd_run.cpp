@@ -6,8 +6,13 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/repeat_source.hpp"
+#include "objrecon/pipeline/resume.hpp"
+#include "objrecon/pipeline/fusion_run.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "progress.hpp"
 #include "segmenters.hpp"
@@ -26,6 +31,7 @@ void print_table(const pipeline::RunSummary& s) {
   row("vjtr", s.vjtr);
   row("bcc_drop", s.bcc_drop);
   row("write", s.write);
+  if (s.fuse.mean > 0) row("fuse", s.fuse);
   row("compute", s.compute);
   std::printf("\nframes %zu, points %zu (dropped %zu), fps_compute %.1f, fps_end_to_end %.1f\n", s.frames,
               s.points, s.dropped, s.fps_compute, s.fps_end_to_end);
@@ -37,6 +43,9 @@ void add_source_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--format", o.format, "auto|ycbv|tum|folder")->capture_default_str();
   cmd.add_option("--depth-scale", o.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
   cmd.add_option("--tum-intrinsics", o.tum_intrinsics, "TUM: fr1|fr2|fr3|default or a file");
+  cmd.add_option("--max-image-size", o.max_image_size,
+                 "Refuse frames larger than WxH pixels (checked in the file header, before decoding)")
+      ->capture_default_str();
 }
 
 void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
@@ -75,12 +84,38 @@ void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--max-frames", o.max_frames, "Stop after N frames (0 = all)")->capture_default_str();
 }
 
+void add_fusion_options(CLI::App& cmd, RunCliOptions& o) {
+  auto& f = o.fusion;
+  cmd.add_flag("--fuse", o.fuse, "Fuse the frames: one TSDF model per object, camera tracking, stable object ids");
+  cmd.add_option("--poses", o.poses, "--fuse: known camera poses (TUM trajectory file) instead of ICP tracking");
+  cmd.add_option("--track", o.track, "--fuse: ICP on static surfaces only (objects masked) | all (objects too)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"static", "all"}));
+  cmd.add_option("--fuse-voxel", f.tsdf.voxel_size, "--fuse: voxel size, m")->capture_default_str();
+  cmd.add_option("--fuse-truncation", f.tsdf.truncation, "--fuse: TSDF truncation, m")->capture_default_str();
+  cmd.add_option("--fuse-min-weight", f.min_weight, "--fuse: output only voxels fused from this many views")
+      ->capture_default_str();
+}
+
 io::SourceOptions source_options(const RunCliOptions& o) {
   io::SourceOptions so;
   so.path = o.input;
   so.format = io::parse_format(o.format);
   so.depth_scale = o.depth_scale;
   so.tum_intrinsics = o.tum_intrinsics;
+  const std::string& m = o.max_image_size;
+  const auto x = m.find('x');
+  std::size_t used_w = 0, used_h = 0;
+  try {
+    if (x == std::string::npos) throw std::invalid_argument(m);
+    so.limits.max_image_width = std::stoi(m.substr(0, x), &used_w);
+    so.limits.max_image_height = std::stoi(m.substr(x + 1), &used_h);
+  } catch (const std::logic_error&) {
+    used_w = 0;
+  }
+  if (used_w == 0 || used_w != x || used_h == 0 || used_h != m.size() - x - 1 ||
+      so.limits.max_image_width < 1 || so.limits.max_image_height < 1)
+    throw std::invalid_argument("--max-image-size '" + m + "': expected WxH, e.g. 4096x4096");
   return so;
 }
 
@@ -101,9 +136,27 @@ pipeline::RunOptions pipeline_options(const RunCliOptions& o) {
 int run_command(const RunCliOptions& o) {
   try {
     auto ro = pipeline_options(o);
+    ro.resume = o.resume;
+    if (o.resume && o.repeat > 1)
+      throw std::invalid_argument("--resume and --repeat: a repeated recording overwrites its outputs, it cannot be resumed");
+    if (o.resume && o.fuse)
+      throw std::invalid_argument("--resume and --fuse: the fused models are not saved between runs, so a fused run cannot be resumed; rerun it without --resume");
     auto source = io::open_source(source_options(o));
+    if (o.repeat > 1) source = io::repeat_source(std::move(source), o.repeat);
+    ro.input_digest = pipeline::input_digest(o.input);
     auto seg = make_segmenter(o.segmenter, *source, o.recon.threads);
     ro.segmenter_name = seg->name();
+    std::unique_ptr<pipeline::FusionRun> fusion;
+    if (o.fuse) {
+      auto fp = o.fusion;
+      fp.track_static_only = o.track == "static";
+      fusion = std::make_unique<pipeline::FusionRun>(
+          fp, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
+      fusion->attach(ro);
+    } else if (!o.poses.empty()) {
+      std::fprintf(stderr, "error: --poses needs --fuse\n");
+      return 1;
+    }
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");
     const auto summary = pipeline::run(*source, *seg, ro, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
@@ -113,6 +166,7 @@ int run_command(const RunCliOptions& o) {
       return 1;
     }
     print_table(summary);
+    if (fusion) std::printf("fused objects %zu\n", fusion->fuser().objects().size());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nerror: %s\n", e.what());

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "objrecon/fusion/fuser.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/pipeline/runner.hpp"
 #include "segmenters.hpp"
@@ -22,12 +23,22 @@ struct RunCliOptions {
   std::string out = "objrecon-out";
   std::string tum_intrinsics;
   double depth_scale = 1000.0;
+  std::string max_image_size = "4096x4096";  ///< --max-image-size WxH -> SourceOptions::limits.
   std::size_t max_frames = 0;
   std::string export_format = "none";
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
   ReconstructParams recon;
   std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
+  bool resume = false;         ///< --resume: finish an interrupted run in --out.
+  std::size_t repeat = 1;      ///< --repeat: play the recording this many times (soak tests).
+  bool fuse = false;           ///< --fuse: multi-frame object fusion (objrecon::fusion).
+  std::string poses;           ///< --poses: TUM trajectory of known camera poses; empty = ICP.
+  fusion::FusionParams fusion;
+  std::string track = "static";  ///< --track static|all (FusionParams::track_static_only).
 };
+
+/// --fuse, --poses and the fusion parameters (objrecon run only), into `o`.
+void add_fusion_options(CLI::App& cmd, RunCliOptions& o);
 
 /// --format, --depth-scale and --tum-intrinsics (how to read the input), into `o`.
 void add_source_options(CLI::App& cmd, RunCliOptions& o);

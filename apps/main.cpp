@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   // instead of returning them to the kernel, which would fault them in again each frame.
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  // One heap arena for all threads: the reader, compute, writer and worker threads otherwise each
+  // grow an arena of their own that keeps its high-water mark (scripts/soak, 1,000 frames: 6 MiB
+  // less RSS and +0.59 % instead of +0.83 % after warm-up; README "Reliability").
+  mallopt(M_ARENA_MAX, 1);
   CLI::App app{"objrecon: clean, labelled, metric 3D point clouds of the objects an RGB-D camera sees"};
   app.require_subcommand(1);
 
@@ -30,7 +34,15 @@ int main(int argc, char** argv) {
   r->add_option("--input", run.input, "YCB-Video scene, TUM sequence or plain folder")->required();
   app::add_source_options(*r, run);
   app::add_pipeline_options(*r, run);
+  app::add_fusion_options(*r, run);
   r->add_option("--out", run.out, "Output folder")->capture_default_str();
+  r->add_option("--repeat", run.repeat,
+                "Play the recording N times in a row (soak tests; the outputs of a frame overwrite each other)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  r->add_flag("--resume", run.resume,
+              "Finish an interrupted run in --out: keep the frames whose outputs are complete, redo the rest "
+              "(refused when --out was made with other options or input)");
 
   app::BatchCliOptions bt;
   bt.run.recon.threads = run.recon.threads;
@@ -59,6 +71,7 @@ int main(int argc, char** argv) {
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
   e->add_option("--format", ev.format, "auto|ycbv|tum|folder")->capture_default_str();
   e->add_option("--out", ev.out, "Folder for eval.md and eval.json (default: the recon folder)");
+  e->add_flag("--fused", ev.fused, "Evaluate `run --fuse` outputs: ATE, model accuracy, completeness, identity (fused-eval.md/.json)");
   e->add_option("--threads", ev.threads, "Threads for the point-to-surface queries")->capture_default_str();
   e->add_option("--compare", ev.compare,
                 "NAME=DIR: another reconstruction of the scene, drawn beside it in the plots (repeatable)");
@@ -101,6 +114,9 @@ int main(int argc, char** argv) {
   re->add_option("--max-frames", rc.max_frames, "Stop after N frames (0 = until the source ends)")->capture_default_str();
   re->add_option("--format", rc.format, "auto|ycbv|tum|folder")->capture_default_str();
   re->add_option("--depth-scale", rc.depth_scale, "Plain folder input: depth value / scale = metres")->capture_default_str();
+  re->add_option("--fake-faults", rc.fake_faults,
+                 "fake:PATH: inject faults, KEY=N,...: stall_after, stall_s, disconnect_after, mid_frame (0/1), "
+                 "garbage_every, drop_every, rate_hz, timeout_s");
 
   app::SynthCliOptions syn;
   auto* sy = app.add_subcommand("synth", "Write a synthetic tabletop recording (YCB-Video layout) with exact ground truth");

@@ -12,11 +12,13 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <memory>
 #include <thread>
 
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/image_io.hpp"
+#include "objrecon/pipeline/resume.hpp"
 
 namespace objrecon::pipeline {
 namespace {
@@ -68,12 +70,14 @@ class Channel {
 struct ReadItem {
   Frame frame;
   StageTimes t;
+  std::optional<FrameRecord> done;  ///< Resuming: the frame's outputs are complete already.
 };
 
 struct WriteItem {
   Frame frame;
   FrameReconstruction rec;
   StageTimes t;
+  std::optional<FrameRecord> done;
 };
 
 /// Records the first error raised on any thread.
@@ -130,7 +134,9 @@ json params_json(const RunOptions& o) {
 }
 
 json times_json(const StageTimes& t) {
-  return json{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
+  json j{{"read", t.read}, {"segment", t.segment}, {"vjtr", t.vjtr}, {"bcc_drop", t.bcc_drop}, {"write", t.write}};
+  if (t.fuse > 0) j["fuse"] = t.fuse;
+  return j;
 }
 
 
@@ -140,6 +146,28 @@ void lower_priority(int nice) {
   if (nice <= 0) return;
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
   (void)::setpriority(PRIO_PROCESS, tid, ::getpriority(PRIO_PROCESS, tid) + nice);
+}
+
+/// Prepares out_dir before the first frame: removes the temporaries of an interrupted run, and
+/// either checks the manifest (resume) or removes an old summary.json and writes run.json.
+void prepare_out_dir(const RunOptions& o, const std::string& manifest) {
+  namespace fs = std::filesystem;
+  remove_temp_files(o.out_dir);
+  remove_temp_files(o.out_dir / "objects");
+  const fs::path run_json = o.out_dir / "run.json";
+  std::error_code ec;
+  if (o.resume && fs::exists(run_json, ec)) {
+    check_manifest(run_json, io::read_file_bytes(run_json), manifest);
+    return;
+  }
+  if (o.resume && !folder_empty(o.out_dir)) {
+    throw std::invalid_argument(o.out_dir.string() +
+                                ": has files but no run.json, so it was not made by objrecon run (or by an older "
+                                "version); cannot resume it: run without --resume or choose another --out");
+  }
+  fs::create_directories(o.out_dir);
+  fs::remove(o.out_dir / "summary.json", ec);  // a folder without summary.json is unfinished
+  io::write_text_atomic(run_json, manifest);
 }
 
 }  // namespace
@@ -187,6 +215,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"low_confidence", o.low_confidence},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
+    if (o.object_id > 0) inst.back()["object_id"] = o.object_id;
   }
   json j{{"frame", frame.id},
          {"index", frame.index},
@@ -214,6 +243,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   RunSummary sum;
   std::mutex sum_m;
 
+  if (write) prepare_out_dir(options, run_manifest_json(options, source.description()));
   const auto t_start = Clock::now();
   std::thread reader([&] {
     lower_priority(options.io_nice);
@@ -222,8 +252,9 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         const auto t0 = Clock::now();
         std::optional<Frame> f = source.next();
         if (!f) break;
-        ReadItem item{std::move(*f), {}};
+        ReadItem item{std::move(*f), {}, {}};
         item.t.read = ms_since(t0);
+        if (write && options.resume) item.done = completed_frame(options.out_dir, item.frame.id, options.export_format);
         if (!to_compute.push(std::move(item))) break;
       }
     } catch (...) {
@@ -236,6 +267,19 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     try {
       while (auto item = to_write.pop()) {
         const auto t0 = Clock::now();
+        if (item->done) {
+          std::size_t done = 0;
+          {
+            std::lock_guard<std::mutex> lk(sum_m);
+            sum.per_frame.push_back(item->done->t);
+            sum.points += item->done->points;
+            sum.dropped += item->done->dropped;
+            sum.objects += item->done->objects;
+            done = sum.per_frame.size();
+          }
+          if (progress) progress(done, total);
+          continue;
+        }
         if (write) {
           std::filesystem::create_directories(options.out_dir);  // once there is something to write
           std::vector<ObjectPoint> pts;
@@ -279,14 +323,26 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   });
 
   try {
+    // Reused from frame to frame: the segmenter's buffers and the instances' masks.
+    const std::unique_ptr<segment::SegmenterWorkspace> workspace = segmenter.make_workspace();
+    std::vector<Instance> inst;
     while (auto item = to_compute.pop()) {
+      if (item->done) {
+        if (!to_write.push(WriteItem{std::move(item->frame), {}, item->t, item->done})) break;
+        continue;
+      }
       auto t0 = Clock::now();
-      std::vector<Instance> inst = segmenter.segment(item->frame);
+      segmenter.segment_into(item->frame, workspace.get(), inst);
       item->t.segment = ms_since(t0);
       FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
       item->t.vjtr = rec.vjtr_ms;
       item->t.bcc_drop = rec.bcc_ms;
-      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t})) break;
+      if (options.on_frame) {
+        t0 = Clock::now();
+        options.on_frame(item->frame, rec);
+        item->t.fuse = ms_since(t0);
+      }
+      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t, {}})) break;
     }
   } catch (...) {
     error.set(std::current_exception());
@@ -305,6 +361,8 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   sum.bcc_drop = stats(sum.per_frame, [](const StageTimes& t) { return t.bcc_drop; });
   sum.write = stats(sum.per_frame, [](const StageTimes& t) { return t.write; });
   sum.compute = stats(sum.per_frame, [](const StageTimes& t) { return t.compute(); });
+  sum.fuse = stats(sum.per_frame, [](const StageTimes& t) { return t.fuse; });
+  if (options.on_finish && sum.frames > 0) options.on_finish();
   sum.fps_compute = sum.compute.median > 0 ? 1000.0 / sum.compute.median : 0.0;
   sum.fps_end_to_end = sum.wall_s > 0 ? static_cast<double>(sum.frames) / sum.wall_s : 0.0;
   if (write && sum.frames > 0) {
@@ -321,6 +379,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
            {"dropped", sum.dropped},
            {"objects", sum.objects},
            {"parameters", params_json(options)}};
+    if (sum.fuse.mean > 0) j["stage_ms"]["fuse"] = st(sum.fuse);
     io::write_text_atomic(options.out_dir / "summary.json", j.dump(2) + "\n");
   }
   return sum;

@@ -17,7 +17,8 @@ namespace objrecon::pipeline {
 /// Milliseconds spent per stage on one frame.
 struct StageTimes {
   double read = 0, segment = 0, vjtr = 0, bcc_drop = 0, write = 0;
-  [[nodiscard]] double compute() const { return segment + vjtr + bcc_drop; }
+  double fuse = 0;  ///< RunOptions::on_frame (multi-frame fusion); 0 without it.
+  [[nodiscard]] double compute() const { return segment + vjtr + bcc_drop + fuse; }
 };
 
 struct StageStats {
@@ -27,7 +28,7 @@ struct StageStats {
 struct RunSummary {
   std::size_t frames = 0;
   std::vector<StageTimes> per_frame;
-  StageStats read, segment, vjtr, bcc_drop, write, compute;
+  StageStats read, segment, vjtr, bcc_drop, write, compute, fuse;
   double wall_s = 0;           ///< First read to last write.
   double fps_compute = 0;      ///< 1000 / median(segment + vjtr + bcc_drop).
   double fps_end_to_end = 0;   ///< frames / wall_s.
@@ -50,6 +51,18 @@ struct RunOptions {
   int io_nice = 10;
   /// Also write every object of every frame to out_dir/objects/FID-<id>-<class>.<ext>.
   ExportFormat export_format = ExportFormat::None;
+  /// Finish an interrupted run in out_dir: frames whose outputs are complete are not redone
+  /// (resume.hpp), the rest are. Throws std::invalid_argument when out_dir/run.json records other
+  /// options or another input, or out_dir holds files but no run.json.
+  bool resume = false;
+  /// Identity of the input (pipeline::input_digest of --input), recorded in run.json; empty =
+  /// unknown (then only the source description identifies the input).
+  std::string input_digest;
+  /// Called on the compute thread for every frame, in order, after its reconstruction and
+  /// before it is written (multi-frame fusion sets ObjectReconstruction::object_id here).
+  std::function<void(const Frame&, FrameReconstruction&)> on_frame;
+  /// Called once after the last frame is written and before summary.json (fusion outputs).
+  std::function<void()> on_finish;
   void validate() const;
 };
 
@@ -57,7 +70,10 @@ struct RunOptions {
 using Progress = std::function<void(std::size_t, std::size_t)>;
 
 /// Runs the whole recording. Throws the first error of any stage (io::IoError names the file).
-/// Every output file is written atomically; summary.json is written last.
+/// Every output file is written atomically. Order: summary.json of an earlier run is removed
+/// (not when resuming), run.json (the manifest), per frame FID.ply, FID-instances.png, the
+/// exported objects and FID.json last, and summary.json after the last frame. A process killed at
+/// any point leaves complete files only (and hidden temporaries, removed by the next run).
 [[nodiscard]] RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmenter,
                              const RunOptions& options, const Progress& progress = {});
 
