@@ -151,17 +151,22 @@ TEST(Runner, MoreComputeThreadsWriteTheSameFiles) {
   }
 }
 
-// A writer that fails stops the reader and the compute stage, however full the queues are.
+// A writer that fails stops the reader and the compute stage, however full the queues are: the
+// first frame's PLY path is taken by a folder, so the writer thread's first write throws.
 TEST(Runner, AWriteErrorStopsEveryThreadAndIsRethrown) {
-  const fs::path blocker = fresh_dir("write_error");
-  std::ofstream(blocker) << "a file where the output folder should be";
   FakeSource src(40, 99);
   segment::GroundTruthSegmenter seg{segment::GroundTruthParams{}};
   pipeline::RunOptions o;
-  o.out_dir = blocker / "out";
+  o.out_dir = fresh_dir("write_error");
   o.queue_depth = 1;
-  EXPECT_THROW((void)pipeline::run(src, seg, o), fs::filesystem_error);
-  fs::remove(blocker);
+  fs::create_directories(o.out_dir / "f0.ply" / "taken");
+  try {
+    (void)pipeline::run(src, seg, o);
+    FAIL() << "expected an IoError";
+  } catch (const io::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("f0.ply"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(o.out_dir / "summary.json"));
 }
 
 TEST(Runner, MedianOfEvenAndOdd) {
