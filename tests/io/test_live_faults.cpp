@@ -10,34 +10,12 @@
 
 #include "fake_live_source.hpp"
 #include "live_guard.hpp"
+#include "vector_source.hpp"
 
 namespace objrecon::io {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// A recording of n small frames whose red channel encodes the frame number.
-class VectorSource final : public FrameSource {
- public:
-  explicit VectorSource(std::size_t n) : n_(n) {}
-  [[nodiscard]] std::optional<std::size_t> size() const override { return n_; }
-  [[nodiscard]] std::optional<Frame> next() override {
-    if (pos_ >= n_) return std::nullopt;
-    Frame f;
-    f.index = pos_;
-    f.id = "rec" + std::to_string(pos_);
-    f.color = ColorImage(8, 6, Rgb8{static_cast<std::uint8_t>(pos_), 0, 0});
-    f.depth = DepthImage(8, 6, 1.0f);
-    f.intrinsics = Intrinsics{8, 8, 4, 3, 0};
-    ++pos_;
-    return f;
-  }
-  void seek(std::size_t i) override { pos_ = i; }
-  [[nodiscard]] std::string description() const override { return "vector"; }
-
- private:
-  std::size_t n_, pos_ = 0;
-};
 
 /// Opens fake devices with params[k] on the k-th open; opens past the list fail like an unplugged
 /// device.
@@ -58,8 +36,8 @@ struct Devices {
         ++failed;
         throw IoError("fake: no device (unplugged)");
       }
-      auto d =
-          std::make_unique<FakeLiveSource>(std::make_unique<VectorSource>(10), params[opens++]);
+      auto d = std::make_unique<FakeLiveSource>(std::make_unique<testing::VectorSource>(10, 8, 6),
+                                                params[opens++]);
       pending_fails = fail_first_reopens;
       last = d.get();
       return d;
@@ -85,7 +63,8 @@ LiveGuardParams quick() {
   g.backoff_s = 0.02;
   g.max_backoff_s = 0.1;
   g.max_reconnects = 3;
-  g.stall_warn_s = 5.0;  // no stall reports from a slow machine (sanitizers) where stalls are not tested
+  g.stall_warn_s =
+      5.0;  // no stall reports from a slow machine (sanitizers) where stalls are not tested
   return g;
 }
 

@@ -8,35 +8,10 @@
 
 #include "fake_live_source.hpp"
 #include "objrecon/viz/mailbox.hpp"
+#include "vector_source.hpp"
 
 namespace objrecon::io {
 namespace {
-
-/// A recording of n tiny frames whose colour encodes the frame number.
-class VectorSource final : public FrameSource {
- public:
-  explicit VectorSource(std::size_t n) : n_(n) {}
-  [[nodiscard]] std::optional<std::size_t> size() const override { return n_; }
-  [[nodiscard]] std::optional<Frame> next() override {
-    if (pos_ >= n_) return std::nullopt;
-    Frame f;
-    f.index = pos_;
-    f.id = "rec" + std::to_string(pos_);
-    f.color = ColorImage(4, 3, Rgb8{static_cast<std::uint8_t>(pos_), 0, 0});
-    f.depth = DepthImage(4, 3, 1.0f);
-    f.intrinsics = Intrinsics{4, 4, 2, 1.5, 0};
-    ++pos_;
-    return f;
-  }
-  void seek(std::size_t i) override {
-    if (i > n_) throw std::out_of_range("seek");
-    pos_ = i;
-  }
-  [[nodiscard]] std::string description() const override { return "vector"; }
-
- private:
-  std::size_t n_, pos_ = 0;
-};
 
 struct Consumed {
   std::vector<std::size_t> indices;
@@ -44,7 +19,8 @@ struct Consumed {
   std::string error;
 };
 
-Consumed consume_all(FakeLiveSource& src, std::chrono::milliseconds work = std::chrono::milliseconds(0)) {
+Consumed consume_all(FakeLiveSource& src,
+                     std::chrono::milliseconds work = std::chrono::milliseconds(0)) {
   Consumed c;
   try {
     for (;;) {
@@ -63,7 +39,7 @@ Consumed consume_all(FakeLiveSource& src, std::chrono::milliseconds work = std::
 TEST(FakeLive, FastConsumerSeesEveryFrameInOrderAndTheReplayLoops) {
   FakeLiveParams p;
   p.disconnect_after = 25;  // < 1 s at 30 Hz
-  FakeLiveSource src(std::make_unique<VectorSource>(10), p);
+  FakeLiveSource src(std::make_unique<testing::VectorSource>(10, 4, 3), p);
   EXPECT_FALSE(src.size().has_value());
   EXPECT_THROW(src.seek(0), std::logic_error);
   const Consumed c = consume_all(src);
@@ -76,7 +52,8 @@ TEST(FakeLive, FastConsumerSeesEveryFrameInOrderAndTheReplayLoops) {
     if (i > 0) {
       EXPECT_GT(c.indices[i], c.indices[i - 1]);
     }
-    EXPECT_EQ(c.colours[i], static_cast<int>(c.indices[i] % 10));  // looped over the 10-frame recording
+    EXPECT_EQ(c.colours[i],
+              static_cast<int>(c.indices[i] % 10));  // looped over the 10-frame recording
   }
   EXPECT_NE(c.error.find("device disconnected"), std::string::npos) << c.error;
 }
@@ -85,7 +62,7 @@ TEST(FakeLive, DeviceDropsAreCountedAndSkipped) {
   FakeLiveParams p;
   p.disconnect_after = 30;
   p.drop_every = 5;  // loses sequence numbers 4, 9, 14, ...
-  FakeLiveSource src(std::make_unique<VectorSource>(100), p);
+  FakeLiveSource src(std::make_unique<testing::VectorSource>(100, 4, 3), p);
   const Consumed c = consume_all(src);
   EXPECT_GE(src.dropped(), 6u);  // 6 lost by the device, plus any the consumer was too late for
   EXPECT_EQ(c.indices.size() + src.dropped(), 30u);
@@ -96,7 +73,7 @@ TEST(FakeLive, DeviceDropsAreCountedAndSkipped) {
 TEST(FakeLive, SlowConsumerLosesFramesButNeverStallsTheDevice) {
   FakeLiveParams p;
   p.disconnect_after = 30;  // 1 s of frames
-  FakeLiveSource src(std::make_unique<VectorSource>(100), p);
+  FakeLiveSource src(std::make_unique<testing::VectorSource>(100, 4, 3), p);
   const Consumed c = consume_all(src, std::chrono::milliseconds(100));  // ~10 Hz consumer
   EXPECT_EQ(src.produced(), 30u);
   EXPECT_EQ(c.indices.size() + src.dropped(), 30u);
@@ -108,17 +85,18 @@ TEST(FakeLive, SlowConsumerLosesFramesButNeverStallsTheDevice) {
 TEST(FakeLive, EndOfRecordingWithoutLoopIsADisconnect) {
   FakeLiveParams p;
   p.loop = false;
-  FakeLiveSource src(std::make_unique<VectorSource>(3), p);
+  FakeLiveSource src(std::make_unique<testing::VectorSource>(3, 4, 3), p);
   const Consumed c = consume_all(src);
   EXPECT_EQ(c.indices.size(), 3u);
-  EXPECT_NE(c.error.find("device disconnected at the end of the recording"), std::string::npos) << c.error;
+  EXPECT_NE(c.error.find("device disconnected at the end of the recording"), std::string::npos)
+      << c.error;
 }
 
 TEST(FakeLive, StalledDeviceTimesOutWithAClearError) {
   FakeLiveParams p;
-  p.rate_hz = 0.2;     // first frame at once, the next only after 5 s
+  p.rate_hz = 0.2;  // first frame at once, the next only after 5 s
   p.timeout_s = 0.3;
-  FakeLiveSource src(std::make_unique<VectorSource>(3), p);
+  FakeLiveSource src(std::make_unique<testing::VectorSource>(3, 4, 3), p);
   ASSERT_TRUE(src.next().has_value());
   try {
     (void)src.next();
@@ -132,7 +110,8 @@ TEST(FakeLive, StalledDeviceTimesOutWithAClearError) {
 TEST(FakeLive, RejectsBadParameters) {
   FakeLiveParams p;
   p.rate_hz = 0;
-  EXPECT_THROW(FakeLiveSource(std::make_unique<VectorSource>(1), p), std::invalid_argument);
+  EXPECT_THROW(FakeLiveSource(std::make_unique<testing::VectorSource>(1, 4, 3), p),
+               std::invalid_argument);
   EXPECT_THROW(FakeLiveSource(nullptr, FakeLiveParams{}), std::invalid_argument);
 }
 
