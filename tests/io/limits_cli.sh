@@ -19,6 +19,11 @@ fail=0
 # timeout. An ASan build reserves terabytes: then no cap ("unlimited").
 cap_for() {  # cap_for ARGS...  -> sets $cap (KiB)
   local lo=524288 hi=4194304 mid
+  # A sanitizer build is known not to run under a cap: no probe, which would leave a sanitizer
+  # report (scripts/test-sanitizers fails on any).
+  if ldd "$bin" | grep -qE 'lib(a|t)san'; then
+    cap=unlimited; echo "note: no address-space cap (sanitizer build)"; return
+  fi
   if ! (ulimit -v "$hi"; timeout 20 "$bin" "$@" >/dev/null 2>&1; [ $? -eq 1 ]); then
     cap=unlimited; echo "note: no address-space cap (the tool does not run under 4 GiB)"; return
   fi

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "fake_live_source.hpp"
 #include "live_guard.hpp"
@@ -17,6 +18,20 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// Forwards to a fake device that the test keeps alive after the guard has closed it, so that
+/// its counters can still be read.
+class KeptDevice final : public FrameSource {
+ public:
+  explicit KeptDevice(std::shared_ptr<FakeLiveSource> d) : d_(std::move(d)) {}
+  [[nodiscard]] std::optional<std::size_t> size() const override { return d_->size(); }
+  [[nodiscard]] std::optional<Frame> next() override { return d_->next(); }
+  void seek(std::size_t i) override { d_->seek(i); }
+  [[nodiscard]] std::string description() const override { return d_->description(); }
+
+ private:
+  std::shared_ptr<FakeLiveSource> d_;
+};
+
 /// Opens fake devices with params[k] on the k-th open; opens past the list fail like an unplugged
 /// device.
 struct Devices {
@@ -24,7 +39,7 @@ struct Devices {
   std::size_t opens = 0, failed = 0;
   std::size_t fail_first_reopens = 0;  ///< Reopen attempts that fail before the next device comes.
   std::size_t pending_fails = 0;
-  FakeLiveSource* last = nullptr;
+  std::shared_ptr<FakeLiveSource> last;  ///< the newest device, kept after the guard closes it
   DeviceOpener opener() {
     return [this]() -> std::unique_ptr<FrameSource> {
       if (opens > 0 && pending_fails > 0) {
@@ -36,11 +51,11 @@ struct Devices {
         ++failed;
         throw IoError("fake: no device (unplugged)");
       }
-      auto d = std::make_unique<FakeLiveSource>(std::make_unique<testing::VectorSource>(10, 8, 6),
+      auto d = std::make_shared<FakeLiveSource>(std::make_unique<testing::VectorSource>(10, 8, 6),
                                                 params[opens++]);
       pending_fails = fail_first_reopens;
-      last = d.get();
-      return d;
+      last = d;
+      return std::make_unique<KeptDevice>(std::move(d));
     };
   }
 };
