@@ -50,6 +50,15 @@ function(objrecon_enable_sanitizers)
   if(NOT EXISTS "${path}")
     message(FATAL_ERROR "OBJRECON_SANITIZE: ${CMAKE_CXX_COMPILER} has no ${runtime}")
   endif()
+  # libstdc++ is preloaded too: the runtime's __cxa_throw interceptor finds the real one only if
+  # libstdc++ is already loaded when the runtime starts (else "real___cxa_throw != 0" aborts
+  # python at the module's first C++ exception).
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so OUTPUT_VARIABLE stdcxx
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  get_filename_component(stdcxx "${stdcxx}" REALPATH)
+  if(EXISTS "${stdcxx}")
+    string(APPEND path ":${stdcxx}")
+  endif()
   set(OBJRECON_SANITIZE_PRELOAD "${path}" PARENT_SCOPE)
   message(STATUS "objrecon: sanitizers ${OBJRECON_SANITIZE} (${joined} ${OBJRECON_SANITIZE_FLAGS})")
 endfunction()
