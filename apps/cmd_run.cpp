@@ -154,8 +154,7 @@ int run_command(const RunCliOptions& o) {
           fp, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
       fusion->attach(ro);
     } else if (!o.poses.empty()) {
-      std::fprintf(stderr, "error: --poses needs --fuse\n");
-      return 1;
+      throw std::invalid_argument("--poses needs --fuse");
     }
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");
