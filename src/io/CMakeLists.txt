@@ -1,23 +1,37 @@
 # objrecon::io: frame sources and writers. Sits above core.
 find_package(nlohmann_json 3 REQUIRED)
 
-# OpenCV (core, imgproc, imgcodecs) as one global interface target. Uses OpenCVConfig.cmake when
+# OpenCV as interface targets. objrecon_io_opencv: core, imgproc and imgcodecs (the tests' fixtures
+# use imgcodecs directly). objrecon_io_opencv_core: core and imgproc, all that libobjrecon_io links;
+# the codecs are a module loaded on first use (codecs_module.cpp). Uses OpenCVConfig.cmake when
 # installed (libopencv-dev); otherwise falls back to the headers and libraries of the -dev
 # component packages, which ship no CMake config.
 add_library(objrecon_io_opencv INTERFACE)
+add_library(objrecon_io_opencv_core INTERFACE)
+add_library(objrecon_io_opencv_imgcodecs INTERFACE)
 find_package(OpenCV 4 QUIET COMPONENTS core imgproc imgcodecs)
 if(OpenCV_FOUND)
-  target_include_directories(objrecon_io_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(objrecon_io_opencv INTERFACE ${OpenCV_LIBS})
+  target_include_directories(objrecon_io_opencv_core SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(objrecon_io_opencv_core INTERFACE opencv_core opencv_imgproc)
+  target_link_libraries(objrecon_io_opencv_imgcodecs INTERFACE objrecon_io_opencv_core opencv_imgcodecs)
 else()
   find_path(OBJRECON_OPENCV_INCLUDE_DIR NAMES opencv2/imgcodecs.hpp PATH_SUFFIXES opencv4 REQUIRED)
-  target_include_directories(objrecon_io_opencv SYSTEM INTERFACE ${OBJRECON_OPENCV_INCLUDE_DIR})
+  target_include_directories(objrecon_io_opencv_core SYSTEM INTERFACE ${OBJRECON_OPENCV_INCLUDE_DIR})
   foreach(c imgcodecs imgproc core)
     find_library(OBJRECON_OPENCV_${c}_LIBRARY NAMES opencv_${c} REQUIRED)
-    target_link_libraries(objrecon_io_opencv INTERFACE ${OBJRECON_OPENCV_${c}_LIBRARY})
   endforeach()
+  target_link_libraries(objrecon_io_opencv_core INTERFACE ${OBJRECON_OPENCV_imgproc_LIBRARY} ${OBJRECON_OPENCV_core_LIBRARY})
+  target_link_libraries(objrecon_io_opencv_imgcodecs INTERFACE objrecon_io_opencv_core ${OBJRECON_OPENCV_imgcodecs_LIBRARY})
   message(STATUS "objrecon::io: OpenCVConfig.cmake not found, using ${OBJRECON_OPENCV_INCLUDE_DIR}")
 endif()
+target_link_libraries(objrecon_io_opencv INTERFACE objrecon_io_opencv_imgcodecs)
+
+# The image codecs module (see codecs.hpp): a MODULE library next to libobjrecon_io, in the build
+# folder and once installed.
+add_library(objrecon_io_codecs MODULE codecs_module.cpp)
+set_target_properties(objrecon_io_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(objrecon_io_codecs PRIVATE objrecon_io_opencv_imgcodecs objrecon_warnings)
+install(TARGETS objrecon_io_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 # libmatio, likewise (tests use it to write .mat fixtures).
 find_library(MATIO_LIBRARY NAMES matio REQUIRED)
@@ -29,6 +43,8 @@ target_link_libraries(objrecon_io_matio INTERFACE ${MATIO_LIBRARY})
 add_library(objrecon_io
   atomic_file.cpp
   cloud_io.cpp
+  codecs.cpp
+  dynamic_library.cpp
   folder_source.cpp
   frame_source.cpp
   image_header.cpp
@@ -47,8 +63,12 @@ target_include_directories(objrecon_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(ZLIB REQUIRED)  # mat_check.cpp inflates the headers of compressed .mat variables
 target_link_libraries(objrecon_io PUBLIC objrecon::core
-                      PRIVATE objrecon_io_opencv objrecon_io_matio nlohmann_json::nlohmann_json ZLIB::ZLIB
-                              objrecon_warnings)
+                      PRIVATE objrecon_io_opencv_core objrecon_io_matio nlohmann_json::nlohmann_json ZLIB::ZLIB
+                              ${CMAKE_DL_LIBS} objrecon_warnings)
+# Built whenever io is; codecs.cpp also looks in the module's build folder (a static io, tests).
+add_dependencies(objrecon_io objrecon_io_codecs)
+target_compile_definitions(objrecon_io PRIVATE OBJRECON_IO_CODECS_BUILD_DIR="$<TARGET_FILE_DIR:objrecon_io_codecs>"
+                                              OBJRECON_IO_CODECS_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}")
 
 # Live sources (owned by the viz work): a fake device that replays a recording at 30 Hz, and a
 # Kinect v1 source through libfreenect when that is installed. objrecon::io_live carries their

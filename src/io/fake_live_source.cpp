@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "live_guard.hpp"
+#include "objrecon/io/image_io.hpp"
 
 namespace objrecon::io {
 
@@ -56,6 +57,7 @@ FakeLiveSource::FakeLiveSource(std::unique_ptr<FrameSource> recording, FakeLiveP
   desc_ = "fake live camera at " + std::to_string(static_cast<int>(std::lround(p_.rate_hz))) + " Hz replaying " +
           rec_->description();
   names_ = rec_->class_names();
+  load_image_codecs();  // the device thread decodes the recording: not on its clock
   device_ = std::thread([this] { device_loop(); });
 }
 

@@ -4,13 +4,14 @@
 #include <cstdint>
 #include <fstream>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_/IMWRITE_ constants only; codecs.hpp decodes
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "objrecon/io/atomic_file.hpp"
+#include "codecs.hpp"
 #include "image_header.hpp"
 #include "objrecon/io/frame_source.hpp"
 
@@ -92,12 +93,7 @@ cv::Mat decode(const fs::path& path, int flags, const InputLimits& lim) {
   }
   check_png_chunks(path, bytes);
   const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-  cv::Mat img;
-  try {
-    img = cv::imdecode(buf, flags);
-  } catch (const cv::Exception& e) {
-    fail(path, std::string("cannot decode image: ") + e.what());
-  }
+  const cv::Mat img = detail::imdecode(path, buf, flags);
   if (img.empty()) fail(path, "cannot decode image (corrupt or unsupported format)");
   check_dims(path, static_cast<std::uint64_t>(img.cols), static_cast<std::uint64_t>(img.rows), lim);
   return img;
@@ -109,14 +105,7 @@ cv::Mat wrap(Image<T>& img, int type) {
 }
 
 void encode_and_write(const fs::path& path, const cv::Mat& img, const std::vector<int>& params) {
-  std::vector<uchar> buf;
-  bool ok = false;
-  try {
-    ok = cv::imencode(".png", img, buf, params);
-  } catch (const cv::Exception& e) {
-    fail(path, std::string("cannot encode PNG: ") + e.what());
-  }
-  if (!ok) fail(path, "cannot encode PNG");
+  const std::vector<unsigned char> buf = detail::encode_png(path, img, params);
   write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
@@ -134,6 +123,8 @@ LabelImage to_labels(const fs::path& path, const cv::Mat& m, bool allow8) {
 }
 
 }  // namespace
+
+void load_image_codecs() { detail::load_codecs(); }
 
 ColorImage read_color(const fs::path& path, const InputLimits& limits) {
   const cv::Mat m = decode(path, cv::IMREAD_COLOR, limits);
@@ -183,6 +174,16 @@ void write_label_png16(const fs::path& path, const LabelImage& labels) {
   if (labels.empty()) fail(path, "refusing to write an empty label image");
   const cv::Mat m(labels.height, labels.width, CV_16UC1,
                   const_cast<std::uint16_t*>(labels.data.data()));
+  encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+}
+
+void write_label_png8(const fs::path& path, const LabelImage& labels) {
+  if (labels.empty()) fail(path, "refusing to write an empty label image");
+  cv::Mat m(labels.height, labels.width, CV_8UC1);
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    if (labels.data[k] > 255) fail(path, "class id " + std::to_string(labels.data[k]) + " does not fit 8 bits");
+    m.data[k] = static_cast<std::uint8_t>(labels.data[k]);
+  }
   encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
 }
 

@@ -7,8 +7,6 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <system_error>
 #include <vector>
 
@@ -107,17 +105,7 @@ void write_ycbv_meta(const fs::path& path, const Intrinsics& K, double factor_de
   tmp.commit();
 }
 
-void write_label_png8(const fs::path& path, const LabelImage& labels) {
-  if (labels.empty()) fail(path, "refusing to write an empty label image");
-  cv::Mat m(labels.height, labels.width, CV_8UC1);
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    if (labels.data[k] > 255) fail(path, "class id " + std::to_string(labels.data[k]) + " does not fit 8 bits");
-    m.data[k] = static_cast<std::uint8_t>(labels.data[k]);
-  }
-  std::vector<uchar> buf;
-  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 1})) fail(path, "cannot encode PNG");
-  io::write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
-}
+void write_label_png8(const fs::path& path, const LabelImage& labels) { io::write_label_png8(path, labels); }
 
 void write_obj(const fs::path& path, const TriangleMesh& mesh, const std::string& comment) {
   std::string text = "# " + comment + "\n";

@@ -12,6 +12,7 @@ add_library(objrecon_viz
   camera.cpp
   font.cpp
   gl_api.cpp
+  gl_libraries.cpp
   offscreen.cpp
   renderer.cpp
   scene.cpp
@@ -22,8 +23,10 @@ target_include_directories(objrecon_viz PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT
 target_include_directories(objrecon_viz SYSTEM PUBLIC ${OBJRECON_GLCOREARB_DIR})
 target_link_libraries(objrecon_viz PUBLIC objrecon::core objrecon::io Threads::Threads
                       PRIVATE nlohmann_json::nlohmann_json objrecon_warnings)
+# OSMesa and GLFW: their headers only; gl_libraries.cpp opens the libraries on first use.
+target_link_libraries(objrecon_viz PRIVATE ${CMAKE_DL_LIBS})
 if(OBJRECON_OSMESA_FOUND)
-  target_link_libraries(objrecon_viz PRIVATE PkgConfig::OBJRECON_OSMESA)
+  target_include_directories(objrecon_viz SYSTEM PRIVATE ${OBJRECON_OSMESA_INCLUDE_DIRS})
   target_compile_definitions(objrecon_viz PRIVATE OBJRECON_VIZ_HAVE_OSMESA)
 else()
   message(WARNING "objrecon::viz: OSMesa not found (libosmesa6-dev): `objrecon render` will report an error")
@@ -32,7 +35,7 @@ endif()
 # The window needs GLFW (libglfw3-dev); without it `objrecon view` reports an error.
 if(OBJRECON_GLFW_FOUND)
   target_sources(objrecon_viz PRIVATE viewer.cpp)
-  target_link_libraries(objrecon_viz PRIVATE PkgConfig::OBJRECON_GLFW)
+  target_include_directories(objrecon_viz SYSTEM PRIVATE ${OBJRECON_GLFW_INCLUDE_DIRS})
   target_compile_definitions(objrecon_viz PUBLIC OBJRECON_VIZ_HAVE_GLFW)
 else()
   message(WARNING "objrecon::viz: GLFW not found (libglfw3-dev): no `objrecon view`")

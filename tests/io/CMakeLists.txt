@@ -23,3 +23,10 @@ add_test(NAME io_limits_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/limits_cli.sh $<TARGET_FILE:objrecon> ${PROJECT_SOURCE_DIR}/../shared/data
                  ${CMAKE_CURRENT_BINARY_DIR}/limits_cli_tmp)
 set_tests_properties(io_limits_cli PROPERTIES SKIP_REGULAR_EXPRESSION "objrecon-skip:" TIMEOUT 300)
+# io::DynamicLibrary and the codecs module loaded on first use (this binary does not link imgcodecs).
+objrecon_add_test(test_io_dynamic_library SOURCES test_dynamic_library.cpp LIBS objrecon::io)
+if(TARGET objrecon)
+  add_test(NAME cli_startup_libs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/startup_libs.sh $<TARGET_FILE:objrecon>
+                                          ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/startup_libs)
+  set_tests_properties(cli_startup_libs PROPERTIES SKIP_REGULAR_EXPRESSION "objrecon-skip:" TIMEOUT 300)
+endif()

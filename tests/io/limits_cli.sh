@@ -45,15 +45,16 @@ expect() {  # expect NAME MESSAGE ARGS...: exit 1 under the cap, MESSAGE on stde
   [ "$bad" -eq 0 ] || fail=1
   [ "$bad" -eq 0 ] && echo "$name: refused: $(printf '%s\n' "$err" | grep error:)"
   if [ -n "${MEASURE:-}" ]; then
-    local i ms=() rss=0 line
+    local i ms=() cpu=() rss=0 line
     for ((i = 0; i < MEASURE; i++)); do
-      line=$(/usr/bin/time -f '%e %M' "$bin" "$@" 2>&1 >/dev/null | tail -1)
+      line=$(/usr/bin/time -f '%e %M %U %S' "$bin" "$@" 2>&1 >/dev/null | tail -1)
       ms+=("$(awk '{printf "%d", $1 * 1000}' <<<"$line")")
+      cpu+=("$(awk '{printf "%d", ($3 + $4) * 1000}' <<<"$line")")
       rss=$(awk -v a="$rss" '{print ($2 > a ? $2 : a)}' <<<"$line")
     done
-    printf 'measure %-11s median %4d ms, peak RSS %6.1f MB (%d runs)\n' "$name" \
-      "$(printf '%s\n' "${ms[@]}" | sort -n | sed -n "$(((MEASURE + 1) / 2))p")" \
-      "$(awk -v k="$rss" 'BEGIN{print k / 1024}')" "$MEASURE"
+    median() { printf '%s\n' "$@" | sort -n | sed -n "$((($# + 1) / 2))p"; }
+    printf 'measure %-11s median %4d ms wall, %4d ms CPU (user+sys), peak RSS %6.1f MB (%d runs)\n' "$name" \
+      "$(median "${ms[@]}")" "$(median "${cpu[@]}")" "$(awk -v k="$rss" 'BEGIN{print k / 1024}')" "$MEASURE"
   fi
 }
 

@@ -1,4 +1,4 @@
-// Image files <-> core images (OpenCV imgcodecs underneath). Every failure throws IoError naming
+// Image files <-> core images (OpenCV imgcodecs underneath, loaded on first use: codecs.hpp). Every failure throws IoError naming
 // the file and the problem; every writer is atomic (see atomic_file.hpp).
 #pragma once
 
@@ -19,6 +19,11 @@ enum class DepthEncoding {
 // limits.max_image_width / max_image_height, from the file's header before decoding where the
 // format is PNG, JPEG, BMP, TIFF or PNM/PFM (input_limits.hpp).
 
+/// Loads the image codecs now; otherwise the first read or write loads them (~0.1-1 s: OpenCV's
+/// imgcodecs and the libraries behind it). Live sources call it before their clock starts, so
+/// that the first frame is not late. Throws IoError when the codecs module cannot be loaded.
+void load_image_codecs();
+
 /// Reads an 8-bit colour image (PNG, JPEG, ...); grey and BGRA files are converted to RGB.
 [[nodiscard]] ColorImage read_color(const std::filesystem::path& path,
                                     const InputLimits& limits = {});
@@ -38,6 +43,8 @@ enum class DepthEncoding {
 
 /// Writes a 16-bit grey PNG with fast (level 1) compression.
 void write_label_png16(const std::filesystem::path& path, const LabelImage& labels);
+/// Writes an 8-bit grey PNG with fast (level 1) compression; a label over 255 is an IoError.
+void write_label_png8(const std::filesystem::path& path, const LabelImage& labels);
 /// Writes an 8-bit RGB PNG (default compression).
 void write_color_png(const std::filesystem::path& path, const ColorImage& image);
 /// Writes depth as a 16-bit PNG: value = round(metres * scale), clamped to [0, 65535]; non-finite
