@@ -53,11 +53,11 @@ void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
   auto& v = o.recon.vjtr;
   cmd.add_option("--points", o.points, "Point selection: stride (k = w/5)|contour|all")->capture_default_str();
   cmd.add_option("--stride", v.stride, "Stride selection: k = w / stride")->capture_default_str();
-  cmd.add_option("--depth", o.depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface|learned (network)")
+  cmd.add_option("--depth", o.depth, "VJTR depth: raw|recover (paper 5x5 mean)|surface|learned (network)|hybrid (network, surface where unsure)")
       ->capture_default_str();
   cmd.add_option("--vjtr-model", o.vjtr_model,
-                 std::string("--depth learned: model file (default: the shipped models/") + kShippedVjtrModel + ")");
-  cmd.add_option("--min-confidence", o.recon.vjtr.min_confidence, "--depth learned: drop points of lower confidence")
+                 std::string("--depth learned/hybrid: model file (default: the shipped models/") + kShippedVjtrModel + ")");
+  cmd.add_option("--min-confidence", o.recon.vjtr.min_confidence, "--depth learned: drop points of lower confidence (hybrid: repair them from the surface)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--bcc", o.bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();

@@ -81,7 +81,7 @@ std::unique_ptr<segment::InstanceSegmenter> make_segmenter(const SegmenterOption
 }
 
 void attach_learned_vjtr(ReconstructParams& params, const std::string& model, int threads) {
-  if (params.vjtr.depth != DepthMode::Learned) return;
+  if (!uses_estimate(params.vjtr.depth)) return;
   vjtr_dnn::LearnedDepthParams p;
   p.model = model.empty() ? resolve_shipped_model(kShippedVjtrModel, "learned VJTR model (--vjtr-model)")
                           : std::filesystem::path(model);

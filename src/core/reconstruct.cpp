@@ -48,8 +48,9 @@ void ReconstructParams::validate() const {
   vjtr.validate();
   bcc.validate();
   if (threads < 1) throw std::invalid_argument("reconstruct: threads must be >= 1");
-  if (vjtr.depth == DepthMode::Learned && !estimator)
-    throw std::invalid_argument("reconstruct: depth mode 'learned' needs a learned VJTR model (estimator)");
+  if (uses_estimate(vjtr.depth) && !estimator)
+    throw std::invalid_argument("reconstruct: depth mode '" + to_string(vjtr.depth) +
+                                "' needs a learned VJTR model (estimator)");
 }
 
 FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
@@ -101,8 +102,9 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
 
   auto t0 = Clock::now();
   std::vector<DepthEstimate> est;
-  if (params.vjtr.depth == DepthMode::Learned) {
-    if (!params.estimator) throw std::invalid_argument("reconstruct: depth mode 'learned' needs an estimator");
+  if (uses_estimate(params.vjtr.depth)) {
+    if (!params.estimator)
+      throw std::invalid_argument("reconstruct: depth mode '" + to_string(params.vjtr.depth) + "' needs an estimator");
     if (!owned.empty()) {
       std::vector<Instance> all;
       for (const Instance* m : owned) all.push_back(*m);
@@ -133,6 +135,7 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     o.unresolved = vj[i].unresolved;
     o.edge_dropped = vj[i].edge_dropped;
     o.low_confidence = vj[i].low_confidence;
+    o.surface_fallback = vj[i].surface_fallback;
     std::vector<Eigen::Vector3f> pts(vj[i].points.size());
     for (std::size_t j = 0; j < pts.size(); ++j) pts[j] = vj[i].points[j].p;
     const BccDropResult b = bcc_drop(pts, params.bcc);

@@ -155,6 +155,10 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
     const int v = c.v0 + static_cast<int>(s / static_cast<std::uint32_t>(c.w));
     if (e.empty()) {
       c.state[s] = kBad;
+      if (p.depth == DepthMode::Hybrid) {  // no estimate: all to the surface
+        low[s] = 1;
+        ++dropped;
+      }
       continue;
     }
     const auto [z, conf] = e.sample(u, v);
@@ -172,6 +176,31 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
     }
   }
   return dropped;
+}
+
+/// Hybrid mode: the points the estimate was not confident about (`low`) are recovered and
+/// optimised against the object's own surface as in Surface mode, on a copy of the crop, so
+/// that the surface classification does not change what the learned points see. Those the
+/// surface resolves take its depth and leave `low`; returns how many.
+std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& selected, const VjtrParams& p,
+                             std::vector<std::uint8_t>& low) {
+  std::vector<std::uint32_t> todo;
+  for (auto s : selected)
+    if (low[s]) todo.push_back(s);
+  Crop g = c;
+  for (auto& st : g.state)
+    if (st != kOutside) st = kUnknown;
+  g.z = g.raw;
+  optimise_surface(g, todo, p);
+  std::size_t n = 0;
+  for (auto s : todo) {
+    if (g.state[s] != kGood && g.state[s] != kFixed) continue;
+    c.z[s] = g.z[s];
+    c.state[s] = g.state[s];
+    low[s] = 0;
+    ++n;
+  }
+  return n;
 }
 
 }  // namespace
@@ -197,7 +226,8 @@ DepthMode parse_depth_mode(const std::string& s) {
   if (s == "recover") return DepthMode::Recover;
   if (s == "surface") return DepthMode::Surface;
   if (s == "learned") return DepthMode::Learned;
-  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover, surface or learned)");
+  if (s == "hybrid") return DepthMode::Hybrid;
+  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover, surface, learned or hybrid)");
 }
 
 std::string to_string(DepthMode m) {
@@ -206,6 +236,7 @@ std::string to_string(DepthMode m) {
     case DepthMode::Recover: return "recover";
     case DepthMode::Surface: return "surface";
     case DepthMode::Learned: return "learned";
+    case DepthMode::Hybrid: return "hybrid";
   }
   return "?";
 }
@@ -276,8 +307,9 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
                 const VjtrParams& p, const DepthEstimate* estimate) {
   if (!frame.depth.same_size(frame.color) || !instance.mask.same_size(frame.depth))
     throw std::invalid_argument("vjtr: colour, depth and mask must have the same size");
-  if (p.depth == DepthMode::Learned && estimate == nullptr)
-    throw std::invalid_argument("vjtr: depth mode 'learned' needs a depth estimate (a learned VJTR model)");
+  if (uses_estimate(p.depth) && estimate == nullptr)
+    throw std::invalid_argument("vjtr: depth mode '" + to_string(p.depth) +
+                                "' needs a depth estimate (a learned VJTR model)");
   VjtrResult res;
   const BBox box = instance.box.empty() ? mask_bbox(instance.mask) : instance.box;  // tight box
   if (box.empty()) return res;
@@ -299,12 +331,17 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       break;
     case DepthMode::Recover: recover_mean(c, selected, p.recovery_radius); break;
     case DepthMode::Surface: optimise_surface(c, selected, p); break;
-    case DepthMode::Learned: break;
+    case DepthMode::Learned:
+    case DepthMode::Hybrid: break;
   }
   std::vector<std::uint8_t> low;
-  if (p.depth == DepthMode::Learned) {
+  if (uses_estimate(p.depth)) {
     low.assign(c.state.size(), 0);
     res.low_confidence = fuse_learned(c, selected, *estimate, p, low);
+    if (p.depth == DepthMode::Hybrid && res.low_confidence > 0) {
+      res.surface_fallback = surface_fallback(c, selected, p, low);
+      res.low_confidence -= res.surface_fallback;
+    }
   }
 
   // Depth fusion: W = M^{-1} I (Eq. 5-6) with the optimised depth, colour from RGB'.

@@ -213,6 +213,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"unresolved", o.unresolved},
                     {"edge_dropped", o.edge_dropped},
                     {"low_confidence", o.low_confidence},
+                    {"surface_fallback", o.surface_fallback},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
     if (o.object_id > 0) inst.back()["object_id"] = o.object_id;

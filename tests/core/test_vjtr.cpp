@@ -362,5 +362,110 @@ TEST(VjtrLearned, DropsAndCountsLowConfidenceAndNeedsAnEstimate) {
   EXPECT_EQ(to_string(DepthMode::Learned), "learned");
 }
 
+// ---- hybrid mode: learned where confident, the surface where not ----
+
+TEST(VjtrHybrid, RepairsLowConfidencePointsFromTheSurfaceAndKeepsTheLearnedElsewhere) {
+  Scene s = plane_scene();
+  const Intrinsics K = s.frame.intrinsics;
+  // Background bled into the left 3 px and a hole in the left half; the estimate there is
+  // unsure (cells j < 30, u < 80) *and* 5 cm wrong, so only the surface gives the right depth.
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 33; ++u) s.frame.depth.at(u, v) = 2.5f;
+  for (int v = 50; v < 60; ++v)
+    for (int u = 50; u < 60; ++u) s.frame.depth.at(u, v) = 0.0f;
+  // A bled strip on the right edge, where the estimate is confident and right.
+  for (int v = 20; v < 100; ++v)
+    for (int u = 127; u < 130; ++u) s.frame.depth.at(u, v) = 2.5f;
+  DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) {
+    return plane_depth(K, u, v, s.n, s.d) + (u < 76 ? 0.05 : 0.0);  // wrong inside the unsure cells
+  });
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
+  VjtrParams p;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  p.depth = DepthMode::Learned;
+  const VjtrResult learned = vjtr(s.frame, s.inst, 1, p, &e);
+  p.depth = DepthMode::Hybrid;
+  const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
+  p.depth = DepthMode::Surface;
+  const VjtrResult surf = vjtr(s.frame, s.inst, 1, p);
+
+  std::size_t expect_low = 0;  // selected pixels whose sampled confidence is < 0.5
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 130; ++u) expect_low += e.sample(u, v).second < 0.5f;
+  ASSERT_GT(expect_low, 3000u);
+  EXPECT_EQ(learned.low_confidence, expect_low);  // learned drops them
+  EXPECT_EQ(learned.points.size(), r.k - expect_low);
+  // Hybrid: all come back (the surface resolves every one of them), none dropped.
+  EXPECT_EQ(r.surface_fallback, expect_low);
+  EXPECT_EQ(r.low_confidence, 0u);
+  EXPECT_EQ(r.unresolved, 0u);
+  EXPECT_EQ(r.points.size(), r.k);
+  EXPECT_EQ(r.recovered, 100u);            // the hole, filled from the surface
+  EXPECT_EQ(r.repaired, 2u * 3u * 80u);    // both bled strips
+  // Oracles: low-confidence points have Surface mode's depth at that pixel, confident ones
+  // Learned mode's; every point lies on the plane.
+  auto key = [](const ObjectPoint& q) { return static_cast<std::size_t>(q.v) * kW + q.u; };
+  std::vector<float> z_surf(kW * kH, -1.0f), z_learned(kW * kH, -1.0f);
+  for (const auto& q : surf.points) z_surf[key(q)] = q.p.z();
+  for (const auto& q : learned.points) z_learned[key(q)] = q.p.z();
+  for (const auto& q : r.points) {
+    const bool unsure = e.sample(q.u, q.v).second < 0.5f;
+    EXPECT_EQ(q.p.z(), unsure ? z_surf[key(q)] : z_learned[key(q)]) << q.u << "," << q.v;
+    EXPECT_NEAR(q.p.z(), plane_depth(K, q.u, q.v, s.n, s.d), 2e-4) << q.u << "," << q.v;
+  }
+}
+
+TEST(VjtrHybrid, DropsOnlyWhereBothFailAndNeedsAnEstimate) {
+  Scene s = plane_scene();
+  const Intrinsics K = s.frame.intrinsics;
+  // No depth at all in u < 60: pixels more than max_fill_radius (12 px) from valid depth have
+  // no surface; the estimate is unsure on u < 80.
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < 60; ++u) s.frame.depth.at(u, v) = 0.0f;
+  DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
+  VjtrParams p;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  p.depth = DepthMode::Hybrid;
+  const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
+  std::size_t expect_low = 0;
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 130; ++u) expect_low += e.sample(u, v).second < 0.5f;
+  // Every point is accounted for: kept (learned or surface) or dropped for low confidence.
+  EXPECT_EQ(r.points.size() + r.low_confidence, r.k);
+  EXPECT_EQ(r.surface_fallback + r.low_confidence, expect_low);
+  EXPECT_EQ(r.unresolved, 0u);
+  // The surface reaches at most 12 px into the hole (nothing kept at u < 48); from u = 50 on,
+  // two or more valid columns lie in the window and every point is kept.
+  std::vector<int> kept_in_column(kW, 0);
+  for (const auto& q : r.points) {
+    EXPECT_GE(q.u, 48);
+    ++kept_in_column[q.u];
+    EXPECT_NEAR(q.p.z(), plane_depth(K, q.u, q.v, s.n, s.d), 2e-4) << q.u << "," << q.v;
+  }
+  for (int u = 50; u < 130; ++u) EXPECT_EQ(kept_in_column[u], 80) << u;
+  EXPECT_GE(r.low_confidence, 18u * 80u);
+  EXPECT_LE(r.low_confidence, 20u * 80u);
+  // No estimate at all: every point goes to the surface; no estimate pointer: an error.
+  const DepthEstimate none;
+  const VjtrResult r0 = vjtr(s.frame, s.inst, 1, p, &none);
+  EXPECT_EQ(r0.surface_fallback + r0.low_confidence, r0.k);
+  EXPECT_EQ(r0.points.size(), r0.surface_fallback);
+  EXPECT_THROW((void)vjtr(s.frame, s.inst, 1, p, nullptr), std::invalid_argument);
+  ReconstructParams rp;
+  rp.vjtr = p;
+  EXPECT_THROW(rp.validate(), std::invalid_argument);  // hybrid without an estimator
+  EXPECT_EQ(parse_depth_mode("hybrid"), DepthMode::Hybrid);
+  EXPECT_EQ(to_string(DepthMode::Hybrid), "hybrid");
+  EXPECT_TRUE(uses_estimate(DepthMode::Hybrid) && uses_estimate(DepthMode::Learned));
+  EXPECT_FALSE(uses_estimate(DepthMode::Surface));
+}
+
 }  // namespace
 }  // namespace objrecon

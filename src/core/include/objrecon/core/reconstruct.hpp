@@ -38,6 +38,7 @@ struct ObjectReconstruction {
   std::size_t w = 0, k = 0;                 ///< Mask pixels; selected pixels.
   std::size_t recovered = 0, repaired = 0, unresolved = 0, edge_dropped = 0;  ///< VJTR counts
   std::size_t low_confidence = 0;           ///< Learned VJTR: dropped for low confidence.
+  std::size_t surface_fallback = 0;         ///< Hybrid VJTR: low confidence, depth from the surface.
   std::vector<ObjectPoint> points;          ///< Final points (P_in, or P-bar if normalised).
   std::vector<ObjectPoint> dropped;         ///< BCC-Drop's P_out, metric.
   double dc = 0, radius = 0;                ///< BCC-Drop's d_c and kept radius, metres.

@@ -35,9 +35,15 @@ enum class DepthMode {
   /// depth is kept where it agrees with the estimate, replaced where not, and points of low
   /// confidence are dropped.
   Learned,
+  /// Learned where the estimate is confident; where it is not (confidence < min_confidence,
+  /// or no estimate), the point is repaired by the Surface mode's recovery and optimisation
+  /// instead of dropped. Dropped only when both fail.
+  Hybrid,
 };
-[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned"
+[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned|hybrid"
 [[nodiscard]] std::string to_string(DepthMode m);
+/// Whether the mode needs a DepthEstimate (Learned, Hybrid).
+[[nodiscard]] constexpr bool uses_estimate(DepthMode m) { return m == DepthMode::Learned || m == DepthMode::Hybrid; }
 
 struct VjtrParams {
   PointSelection selection = PointSelection::Stride;
@@ -80,7 +86,7 @@ struct VjtrParams {
   double tol_sigma = 3.0;
   double noise_coeff = 0.0015;     ///< 1/m; sigma = 1.5 mm at 1 m.
   /// Learned mode: points whose estimated confidence is lower are dropped (counted in
-  /// VjtrResult::low_confidence). In [0, 1].
+  /// VjtrResult::low_confidence); hybrid mode repairs them from the surface. In [0, 1].
   double min_confidence = 0.5;
   double min_depth_m = 0.1;        ///< Depth outside [min, max] counts as invalid, metres.
   double max_depth_m = 10.0;
@@ -99,7 +105,10 @@ struct VjtrResult {
   std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
   std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
   std::size_t edge_dropped = 0;         ///< Dropped on the contour ring or a grazing surface.
-  std::size_t low_confidence = 0;       ///< Learned mode: dropped for low confidence.
+  std::size_t low_confidence = 0;       ///< Learned/hybrid: dropped for low confidence.
+  /// Hybrid mode: low-confidence points whose depth came from the surface instead (kept, or
+  /// later dropped by the edge rules like any other point).
+  std::size_t surface_fallback = 0;
 };
 
 /// Lattice offset a for stride selection: pixels with (u + a v) mod stride == 0 form a lattice
@@ -112,8 +121,9 @@ struct VjtrResult {
 
 /// Runs VJTR on one instance. Preconditions: frame colour, depth and mask have one size, the
 /// intrinsics are valid, and instance.box, unless empty, contains the whole mask. Points carry (u, v), `instance_id` and the instance's class.
-/// Learned mode needs `estimate` (throws std::invalid_argument without one); an empty estimate
-/// leaves every point unresolved. Other modes ignore it.
+/// Learned and hybrid modes need `estimate` (throws std::invalid_argument without one); an
+/// empty estimate leaves every point unresolved (learned) or to the surface (hybrid). Other
+/// modes ignore it.
 [[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
                               std::uint16_t instance_id, const VjtrParams& params,
                               const DepthEstimate* estimate = nullptr);
