@@ -1,7 +1,9 @@
 // Learned VJTR per frame on the held-out YCB-Video scene 0002 (frame 000001, its six objects,
 // ground-truth masks, 640x480): the estimator alone (crops + one batched forward pass) and the
-// whole reconstruction (estimator + fusion + BCC-Drop), beside geometric VJTR. The model is the
-// shipped one, or $OBJRECON_VJTR_MODEL (scripts/measure-vjtr times every ablation model so).
+// whole reconstruction (estimator + fusion + BCC-Drop), beside geometric VJTR and the hybrid.
+// The estimator's parts are timed alone too: the crops, and the forward pass of their batch.
+// The model is the shipped one, or $OBJRECON_VJTR_MODEL (scripts/measure-vjtr times every
+// ablation model so).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -9,6 +11,7 @@
 #include <memory>
 
 #include "objrecon/core/reconstruct.hpp"
+#include "objrecon/vjtr_dnn/crop.hpp"
 #include "objrecon/vjtr_dnn/learned_depth.hpp"
 #include "ycbv_gt_frame.hpp"
 
@@ -45,6 +48,45 @@ void BM_LearnedEstimate(benchmark::State& st) {
   st.counters["objects"] = static_cast<double>(s->instances.size());
 }
 
+objrecon::BBox box_of(const objrecon::Instance& inst) {
+  return inst.box.empty() ? objrecon::mask_bbox(inst.mask) : inst.box;
+}
+
+/// The estimator's first part: the crops of the frame's objects.
+void BM_LearnedCrops(benchmark::State& st) {
+  const objrecon::bench::GtFrame* s = scene();
+  if (!s || !std::filesystem::exists(model_path())) {
+    st.SkipWithError("shared data ../shared/data/ycbv/0002 or the model is missing");
+    return;
+  }
+  const objrecon::vjtr_dnn::CropParams cp = estimator(1)->crop_params();
+  for (auto _ : st)
+    for (const auto& inst : s->instances)
+      benchmark::DoNotOptimize(objrecon::vjtr_dnn::build_crop(s->frame, inst.mask, box_of(inst), cp));
+}
+
+/// The estimator's second part: one batched forward pass of the frame's crops.
+void BM_LearnedForward(benchmark::State& st) {
+  const objrecon::bench::GtFrame* s = scene();
+  if (!s || !std::filesystem::exists(model_path())) {
+    st.SkipWithError("shared data ../shared/data/ycbv/0002 or the model is missing");
+    return;
+  }
+  const auto est = estimator(static_cast<int>(st.range(0)));
+  const objrecon::vjtr_dnn::CropParams cp = est->crop_params();
+  const auto& chans = est->meta().channels;
+  const std::size_t nn = static_cast<std::size_t>(cp.size) * cp.size;
+  std::vector<float> input;
+  int batch = 0;
+  for (const auto& inst : s->instances) {
+    const auto c = objrecon::vjtr_dnn::build_crop(s->frame, inst.mask, box_of(inst), cp);
+    if (c.empty()) continue;
+    for (int k : chans) input.insert(input.end(), c.x.begin() + k * nn, c.x.begin() + (k + 1) * nn);
+    ++batch;
+  }
+  for (auto _ : st) benchmark::DoNotOptimize(est->forward(input, batch));
+}
+
 void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
   const objrecon::bench::GtFrame* s = scene();
   if (!s || !std::filesystem::exists(model_path())) {
@@ -54,7 +96,7 @@ void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
   objrecon::ReconstructParams p;
   p.vjtr.depth = mode;
   p.threads = static_cast<int>(st.range(0));
-  if (mode == objrecon::DepthMode::Learned) p.estimator = estimator(p.threads);
+  if (objrecon::uses_estimate(mode)) p.estimator = estimator(p.threads);
   std::size_t points = 0;
   for (auto _ : st) points += objrecon::reconstruct(s->frame, s->instances, p).objects.size();
   benchmark::DoNotOptimize(points);
@@ -63,7 +105,14 @@ void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
 }  // namespace
 
 BENCHMARK(BM_LearnedEstimate)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LearnedCrops)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LearnedForward)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_ReconstructFrame, learned, objrecon::DepthMode::Learned)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ReconstructFrame, hybrid, objrecon::DepthMode::Hybrid)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
