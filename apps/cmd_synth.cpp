@@ -1,5 +1,6 @@
 #include "cmd_synth.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -21,7 +22,9 @@ int run_synth_command(const SynthCliOptions& options) {
     p.sensor.kind = synth::parse_sensor(options.sensor);
     p.threads = options.threads;
     p.layout = synth::parse_layout(options.layout);
-    if (p.layout == synth::Layout::YcbTrain) {
+    if (p.layout == synth::Layout::Tabletop) {
+      p.scene.textured_models_dir = options.models_textured;
+    } else if (p.layout == synth::Layout::YcbTrain) {
       p.train.models_dir = options.models_textured;
       p.train.frames = options.frames;
       p.train.seed = options.seed;
@@ -37,7 +40,9 @@ int run_synth_command(const SynthCliOptions& options) {
     }
     const synth::SynthSummary s = synth::generate(p, [&](std::size_t done, std::size_t total) { bar.update(done, total); });
     bar.finish();
-    std::fprintf(stderr, "wrote %zu frames with %zu %s (%s sensor) to %s\n", s.frames, s.class_names.size() - 1,
+    const auto named = static_cast<std::size_t>(
+        std::count_if(s.class_names.begin(), s.class_names.end(), [](const std::string& n) { return !n.empty(); }));
+    std::fprintf(stderr, "wrote %zu frames with %zu %s (%s sensor) to %s\n", s.frames, named,
                  p.layout == synth::Layout::Tabletop ? "objects" : "classes", options.sensor.c_str(),
                  s.out_dir.string().c_str());
     return 0;

@@ -18,7 +18,9 @@ struct SynthCliOptions {
   int threads = 1;                ///< Frames rendered at once.
   std::string layout = "tabletop";  ///< tabletop|ycb-train|office.
   // ycb-train and office layouts:
-  std::string models_textured;    ///< Textured YCB models folder (<class>/textured.obj), required.
+  /// Textured YCB models folder (<class>/textured.obj): required by ycb-train and office;
+  /// tabletop: its labelled objects are textured YCB models (empty = built-in shapes).
+  std::string models_textured;
   int objects_min = 3, objects_max = 8;
   int distractors_min = 0, distractors_max = 4;
   int frames_per_layout = 1;

@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   sy->add_option("--threads", syn.threads, "Frames rendered at once")->capture_default_str();
   sy->add_option("--layout", syn.layout, "tabletop (one scene, a camera path) | ycb-train (a new scene of textured YCB models per frame) | office (a room: desk, shelf, chair, objects on all of them; one room per seed)")
       ->capture_default_str();
-  sy->add_option("--models-textured", syn.models_textured, "ycb-train, office: textured YCB models folder (<class>/textured.obj)");
+  sy->add_option("--models-textured", syn.models_textured, "ycb-train, office: textured YCB models folder (<class>/textured.obj); tabletop: use --objects of them (textured, YCB-Video class ids) instead of the built-in shapes");
   sy->add_option("--objects-min", syn.objects_min, "ycb-train: fewest YCB objects per scene")->capture_default_str();
   sy->add_option("--objects-max", syn.objects_max, "ycb-train: most YCB objects per scene")->capture_default_str();
   sy->add_option("--distractors-min", syn.distractors_min, "ycb-train: fewest distractor shapes (label 0)")

@@ -1,5 +1,6 @@
 #include "objrecon/synth/generate.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cstdio>
@@ -69,6 +70,31 @@ void write_models(const fs::path& dir, const Scene& scene) {
     } else {
       io::write_bytes_atomic(folder / "textured_simple.obj", io::read_file_bytes(o.source_model));
     }
+  }
+}
+
+/// Sub-folders of `dir` with textured.obj, sorted: class id i is the i-th (load_textured_models).
+std::vector<std::string> textured_names(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code e2;
+    if (it->is_directory(e2) && fs::is_regular_file(it->path() / "textured.obj", e2))
+      names.push_back(it->path().filename().string());
+  }
+  if (ec) throw io::IoError(dir.string() + ": cannot list the textured models folder (" + ec.message() + ")");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+/// Every textured model, so that class id i = the i-th sorted folder of models/ here too.
+void write_textured_models(const fs::path& out, const fs::path& dir) {
+  for (const auto& name : textured_names(dir)) {
+    const fs::path folder = out / "models" / name;
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) throw io::IoError(folder.string() + ": cannot create folder (" + ec.message() + ")");
+    io::write_bytes_atomic(folder / "textured_simple.obj", io::read_file_bytes(dir / name / "textured.obj"));
   }
 }
 
@@ -251,9 +277,15 @@ std::string synth_json(const SynthParams& params, const Scene& scene) {
   j["frames"] = params.scene.frames;
   j["motion"] = to_string(params.scene.motion);
   j["models_dir"] = params.scene.models_dir.string();
+  std::vector<std::string> names = scene.class_names();
+  if (!params.scene.textured_models_dir.empty()) {
+    j["models_textured_dir"] = params.scene.textured_models_dir.string();
+    names = textured_names(params.scene.textured_models_dir);  // every class, as in models/
+    names.insert(names.begin(), "");
+  }
   j["sensor"] = to_string(params.sensor.kind);
   j["factor_depth"] = kFactorDepth;
-  j["class_names"] = scene.class_names();
+  j["class_names"] = names;
   j["intrinsics"] = {{"fx", scene.K.fx}, {"fy", scene.K.fy}, {"cx", scene.K.cx}, {"cy", scene.K.cy},
                      {"width", scene.width}, {"height", scene.height}};
   if (params.sensor.kind == SensorKind::Xtion) {
@@ -284,7 +316,11 @@ SynthSummary generate(const SynthParams& params, const SynthProgress& progress) 
   prepare(params.out_dir);
   // First, so that an interrupted run leaves a folder that the next run may reuse.
   io::write_text_atomic(params.out_dir / "synth.json", synth_json(params, scene));
-  write_models(params.out_dir, scene);
+  if (params.scene.textured_models_dir.empty()) {
+    write_models(params.out_dir, scene);
+  } else {
+    write_textured_models(params.out_dir, params.scene.textured_models_dir);
+  }
   const std::size_t total = scene.T_cam_world.size();
   for_each_frame(total, params.threads, progress, [&](std::size_t i) {
     write_frame(params.out_dir, frame_id(i), render_frame(scene, i, params.sensor, params.scene.seed));

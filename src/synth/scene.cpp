@@ -8,7 +8,10 @@ namespace objrecon::synth {
 std::vector<std::string> Scene::class_names() const {
   std::vector<std::string> names{""};
   for (const auto& o : objects) {
-    if (o.class_id > 0) names.push_back(o.class_name);
+    if (o.class_id <= 0) continue;
+    const auto id = static_cast<std::size_t>(o.class_id);
+    if (names.size() <= id) names.resize(id + 1);
+    names[id] = o.class_name;
   }
   return names;
 }
@@ -46,6 +49,9 @@ void SceneParams::validate() const {
   }
   if (width <= 0 || height <= 0 || width > 4096 || height > 4096) {
     throw std::invalid_argument("SceneParams: image size must be in 1..4096");
+  }
+  if (!models_dir.empty() && !textured_models_dir.empty()) {
+    throw std::invalid_argument("SceneParams: models_dir and textured_models_dir are exclusive");
   }
   K.validate();
 }

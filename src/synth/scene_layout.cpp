@@ -12,6 +12,7 @@
 #include "objrecon/synth/rng.hpp"
 #include "objrecon/synth/scene.hpp"
 #include "objrecon/synth/shapes.hpp"
+#include "objrecon/synth/textured_models.hpp"
 #include "placement.hpp"
 
 namespace objrecon::synth {
@@ -45,7 +46,8 @@ struct Placed {
   SceneObject obj;
   Footprint fp;
   double height = 0;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< Object-frame point placed at the footprint centre, z = base.
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< Rested-frame point placed at the footprint centre, z = base.
+  Eigen::Matrix3d R_rest = Eigen::Matrix3d::Identity();  ///< Object frame -> rested frame (textured models).
 };
 
 Placed builtin_object(int k, Rng& rng) {
@@ -149,11 +151,42 @@ Placed model_object(const fs::path& dir, const std::string& name, int index) {
   return p;
 }
 
+/// A textured YCB model standing in its most upright resting pose (down nearest the object's -z).
+Placed textured_object(const TexturedModel& m) {
+  Placed p;
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < m.rests.size(); ++i) {
+    if (-m.rests[i].down.z() > -m.rests[best].down.z()) best = i;
+  }
+  p.R_rest = m.rests[best].R;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const auto& v : m.mesh.vertices) {
+    const Eigen::Vector3d q = p.R_rest * v.cast<double>();
+    lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  }
+  p.obj.mesh = m.mesh;
+  p.obj.class_id = m.class_id;
+  p.obj.class_name = m.name;
+  p.obj.kind = "model";
+  p.obj.source_model = m.obj_path;
+  p.obj.material.texture = m.texture;
+  p.obj.material.ir_albedo = m.ir_albedo;
+  p.obj.material.specular = 0.2;
+  p.obj.shadow_mesh = m.shadow_mesh;
+  p.offset = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
+  p.height = hi.z() - lo.z();
+  p.fp.circle = false;
+  p.fp.half = {0.5 * (hi.x() - lo.x()), 0.5 * (hi.y() - lo.y())};
+  return p;
+}
+
 Eigen::Isometry3d pose_of(const Placed& p, double z) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(p.fp.centre.x(), p.fp.centre.y(), z);
   T.linear() = Eigen::AngleAxisd(p.fp.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T * Eigen::Translation3d(-p.offset);
+  Eigen::Isometry3d rest = Eigen::Isometry3d::Identity();
+  rest.linear() = p.R_rest;
+  return T * Eigen::Translation3d(-p.offset) * rest;
 }
 
 /// Puts `top` on `base` (a box) so that its footprint stays on the base's top face.
@@ -213,10 +246,28 @@ SceneObject furniture(const char* kind, TriangleMesh mesh, const Eigen::Vector3d
   return o;
 }
 
-/// The labelled objects: built-in shapes, or `objects` YCB models chosen by the seed.
+/// The first n of `v` after a seeded partial Fisher-Yates shuffle.
+template <typename T>
+void choose(std::vector<T>& v, int n, Rng& rng) {
+  for (int i = 0; i < n; ++i) {
+    std::swap(v[static_cast<std::size_t>(i)], v[static_cast<std::size_t>(rng.uniform_int(i, static_cast<int>(v.size()) - 1))]);
+  }
+  v.resize(static_cast<std::size_t>(n));
+}
+
+/// The labelled objects: built-in shapes, or `objects` (textured) YCB models chosen by the seed.
 std::vector<Placed> make_objects(const SceneParams& params, Rng& rng) {
   std::vector<Placed> objs;
-  if (params.models_dir.empty()) {
+  if (!params.textured_models_dir.empty()) {
+    std::vector<TexturedModel> models = load_textured_models(params.textured_models_dir);
+    if (static_cast<int>(models.size()) < params.objects) {
+      throw std::invalid_argument(params.textured_models_dir.string() + ": has " + std::to_string(models.size()) +
+                                  " textured models, " + std::to_string(params.objects) + " requested");
+    }
+    choose(models, params.objects, rng);
+    std::sort(models.begin(), models.end(), [](const auto& a, const auto& b) { return a.class_id < b.class_id; });
+    for (const auto& m : models) objs.push_back(textured_object(m));
+  } else if (params.models_dir.empty()) {
     for (int k = 0; k < params.objects; ++k) objs.push_back(builtin_object(k, rng));
   } else {
     std::vector<std::string> names = list_models(params.models_dir);
@@ -225,11 +276,7 @@ std::vector<Placed> make_objects(const SceneParams& params, Rng& rng) {
                                   " models (<class>/textured_simple.obj), " + std::to_string(params.objects) +
                                   " requested");
     }
-    for (int i = 0; i < params.objects; ++i) {  // partial Fisher-Yates: the first N are the choice
-      std::swap(names[static_cast<std::size_t>(i)],
-                names[static_cast<std::size_t>(rng.uniform_int(i, static_cast<int>(names.size()) - 1))]);
-    }
-    names.resize(static_cast<std::size_t>(params.objects));
+    choose(names, params.objects, rng);  // partial Fisher-Yates: the first N are the choice
     std::sort(names.begin(), names.end());  // class id = position in the sorted models folder
     for (int i = 0; i < params.objects; ++i) objs.push_back(model_object(params.models_dir, names[i], i));
   }
@@ -371,10 +418,16 @@ Scene build_scene(const SceneParams& params) {
   scene.width = params.width;
   scene.height = params.height;
   std::vector<Placed> objs = make_objects(params, rng);
-  const std::vector<Footprint> floor = place_objects(objs, !params.models_dir.empty(), rng);
+  const bool textured = !params.textured_models_dir.empty();
+  const std::vector<Footprint> floor = place_objects(objs, textured || !params.models_dir.empty(), rng);
   for (std::size_t i = 0; i < objs.size(); ++i) {
-    objs[i].obj.class_id = static_cast<int>(i) + 1;
+    if (!textured) objs[i].obj.class_id = static_cast<int>(i) + 1;  // textured: the YCB-Video id
     scene.objects.push_back(std::move(objs[i].obj));
+  }
+  if (textured) {  // the only shading that reads UV textures; the tabletop's light, no shadows
+    scene.shading = Shading::BlinnPhong;
+    scene.lighting.ambient = Eigen::Vector3d::Constant(scene.ambient);
+    scene.lighting.light = Eigen::Vector3d::Constant(1 - scene.ambient);
   }
   scene.T_cam_world = camera_path(scene, params, rng);
   add_surroundings(scene, floor, rng);

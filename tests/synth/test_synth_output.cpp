@@ -1,6 +1,7 @@
 // The written recording: YCB-Video layout read back by io, byte-identical for a seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include "objrecon/io/frame_source.hpp"
@@ -10,6 +11,7 @@
 #include "objrecon/synth/generate.hpp"
 #include "objrecon/synth/ycbv_writer.hpp"
 #include "synth/synth_fixtures.hpp"
+#include "test_data.hpp"
 
 using namespace objrecon;
 using namespace objrecon::synth;
@@ -171,4 +173,37 @@ TEST(SynthOutput, OutputFolderRules) {
   EXPECT_THROW((void)generate(p), io::IoError);
   p.out_dir.clear();
   EXPECT_THROW((void)generate(p), std::invalid_argument);
+}
+
+TEST(SynthOutput, TexturedTabletopOpensWithTheYcbVideoClassesAndTheirMeshes) {
+  OBJRECON_REQUIRE_DATA("ycbv/models-textured");
+  TempDir tmp;
+  const fs::path out = tmp.path() / "scene";
+  const fs::path dir = objrecon::testing::data_dir() / "ycbv" / "models-textured";
+  SynthParams p = small(out, SensorKind::Kinect2, 3);
+  p.scene.frames = 1;
+  p.scene.objects = 3;
+  p.scene.textured_models_dir = dir;
+  (void)generate(p);
+  io::SourceOptions so;
+  so.path = out;
+  const auto src = io::open_source(so);
+  // Every class is in models/, so class id i is the i-th sorted folder there as in YCB-Video.
+  std::vector<std::string> want{""};
+  for (const auto& e : fs::directory_iterator(dir))
+    if (fs::is_regular_file(e.path() / "textured.obj")) want.push_back(e.path().filename().string());
+  std::sort(want.begin() + 1, want.end());
+  EXPECT_EQ(src->class_names(), want);
+  const Scene scene = build_scene(p.scene);
+  const auto frame = src->next();
+  ASSERT_TRUE(frame);
+  ASSERT_EQ(frame->gt_poses.size(), 3u);
+  for (std::size_t o = 0; o < 3; ++o) {
+    const SceneObject& so_ = scene.objects[o];
+    EXPECT_EQ(frame->gt_poses[o].class_id, so_.class_id);
+    EXPECT_EQ(want[static_cast<std::size_t>(so_.class_id)], so_.class_name);
+    EXPECT_TRUE(frame->gt_poses[o].T_cam_obj.isApprox(scene.T_cam_world[0] * so_.T_world_obj, 1e-6));
+    const TriangleMesh m = io::read_obj(out / "models" / so_.class_name / "textured_simple.obj");
+    EXPECT_EQ(m.vertices, so_.mesh.vertices);
+  }
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "objrecon/eval/evaluate.hpp"
@@ -233,4 +234,70 @@ TEST(SynthScene, ValidatesParameters) {
   EXPECT_THROW((void)parse_sensor("kinect3"), std::invalid_argument);
   EXPECT_THROW((void)parse_motion("spin"), std::invalid_argument);
   EXPECT_EQ(parse_sensor("xtion"), SensorKind::Xtion);
+}
+
+TEST(SynthScene, TexturedYcbModelsKeepTheirYcbVideoIdsAndDepthMatchesThePosedMeshes) {
+  OBJRECON_REQUIRE_DATA("ycbv/models-textured");
+  const std::filesystem::path dir = objrecon::testing::data_dir() / "ycbv" / "models-textured";
+  std::vector<std::string> folders;  // the YCB-Video class ids: 1-based, sorted folder names
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (std::filesystem::is_regular_file(e.path() / "textured.obj")) folders.push_back(e.path().filename().string());
+  std::sort(folders.begin(), folders.end());
+  SceneParams p;
+  p.objects = 3;
+  p.frames = 2;
+  p.seed = 3;
+  p.motion = Motion::Orbit;
+  p.textured_models_dir = dir;
+  const Scene s = build_scene(p);
+  ASSERT_EQ(s.labelled(), 3u);
+  EXPECT_EQ(s.shading, Shading::BlinnPhong);
+  const std::vector<std::string> names = s.class_names();
+  std::map<int, const SceneObject*> by_id;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const SceneObject& o = s.objects[i];
+    ASSERT_GE(o.class_id, 1);
+    ASSERT_LE(o.class_id, static_cast<int>(folders.size()));
+    EXPECT_EQ(o.class_name, folders[static_cast<std::size_t>(o.class_id - 1)]);
+    EXPECT_EQ(names.at(static_cast<std::size_t>(o.class_id)), o.class_name);
+    EXPECT_EQ(o.source_model, dir / o.class_name / "textured.obj");
+    EXPECT_EQ(o.mesh.vertices, io::read_obj(o.source_model).vertices);  // posed, never re-centred
+    ASSERT_TRUE(o.material.texture && !o.material.texture->empty());
+    EXPECT_GE(bottom_z(o), -1e-6) << o.class_name << " stands on the table";
+    if (i > 0) EXPECT_LT(s.objects[i - 1].class_id, o.class_id);
+    by_id[o.class_id] = &o;
+  }
+  SensorParams ideal;
+  ideal.kind = SensorKind::Ideal;
+  for (std::size_t f = 0; f < 2; ++f) {
+    const SynthFrame fr = render_frame(s, f, ideal, 1);
+    ASSERT_EQ(fr.poses.size(), 3u);
+    Frame frame;
+    frame.intrinsics = fr.K;
+    frame.gt_poses = fr.poses;
+    std::vector<const TriangleMesh*> meshes;
+    for (const auto& pose : fr.poses) {
+      ASSERT_TRUE(by_id.count(pose.class_id)) << pose.class_id;
+      meshes.push_back(&by_id[pose.class_id]->mesh);
+      const SceneObject& o = *by_id[pose.class_id];
+      EXPECT_TRUE(pose.T_cam_obj.isApprox(s.T_cam_world[f] * o.T_world_obj, 1e-9));
+    }
+    // The evaluator's rasterisation of the posed meshes gives the labels and the depth.
+    const RenderResult gt = eval::render_ground_truth(frame, meshes, 640, 480);
+    std::size_t differ = 0, labelled = 0;
+    std::set<int> seen;
+    for (std::size_t k = 0; k < gt.owner.size(); ++k) {
+      differ += gt.owner.data[k] != fr.label.data[k];
+      seen.insert(fr.label.data[k]);
+      if (fr.label.data[k] != 0) {
+        ++labelled;
+        ASSERT_EQ(gt.depth.data[k], fr.depth_gt.data[k]);
+      }
+    }
+    EXPECT_EQ(differ, 0u) << "frame " << f;
+    EXPECT_EQ(seen.size(), 4u) << "frame " << f << ": every object is visible";
+    EXPECT_GT(labelled, 3000u);
+  }
+  p.models_dir = objrecon::testing::data_dir() / "ycbv" / "models";
+  EXPECT_THROW((void)build_scene(p), std::invalid_argument);  // models_dir and textured: exclusive
 }

@@ -76,7 +76,8 @@ struct SceneObject {
 
 /// World frame: z up, table top on z = 0, the camera looks roughly along +y.
 struct Scene {
-  /// Labelled objects first (tabletop: by class id, class_id == index + 1), then the unlabelled ones.
+  /// Labelled objects first, by class id (built-in shapes and models_dir: class_id == index + 1;
+  /// textured YCB models: their YCB-Video ids), then the unlabelled ones.
   std::vector<SceneObject> objects;
   std::vector<Eigen::Isometry3d> T_cam_world;  ///< Per frame: world -> colour camera.
   Intrinsics K;                                ///< Colour camera (the registered depth too).
@@ -85,7 +86,7 @@ struct Scene {
   double ambient = 0.3;                            ///< Ambient share of the shading, [0, 1].
   Shading shading = Shading::Lambert;
   Lighting lighting;  ///< Used by Shading::BlinnPhong.
-  /// Class names by id; entry 0 is "".
+  /// Class names by id (ids without an object: ""); entry 0 is "".
   [[nodiscard]] std::vector<std::string> class_names() const;
   [[nodiscard]] std::size_t labelled() const;  ///< Number of objects with class_id > 0.
 };
@@ -105,6 +106,11 @@ struct SceneParams {
   double orbit_arc_deg = 40;      ///< Orbit: azimuth swept over the frames, degrees.
   /// Folder of YCB models (<class>/textured_simple.obj, z up); empty = built-in shapes.
   std::filesystem::path models_dir;
+  /// Folder of textured YCB models (<class>/textured.obj, ycbv/models-textured): the labelled
+  /// objects are `objects` of them chosen by the seed, in their most upright resting pose,
+  /// UV-textured (Blinn-Phong shading), with the YCB-Video class ids and names (id = 1-based
+  /// position in the sorted folder list). Empty = models_dir or the built-in shapes; not both.
+  std::filesystem::path textured_models_dir;
   Intrinsics K = ycbv_intrinsics();
   int width = 640, height = 480;
   /// Throws std::invalid_argument naming the bad value.
@@ -115,7 +121,8 @@ struct SceneParams {
 /// first, as in the paper's Figure 7), clutter behind them that never occludes them, a wall,
 /// and the camera path. Built-in objects: box, box (stacked), bottle, barrel, can, bowl, dark
 /// can, white can, then the five kinds in turn; class name NN_kind. YCB mode takes `objects`
-/// models chosen by the seed (their own class names). Throws std::invalid_argument for bad
+/// models chosen by the seed (their own class names); textured YCB mode likewise, with their
+/// textures and YCB-Video class ids. Throws std::invalid_argument for bad
 /// params and io::IoError for an unreadable models folder.
 [[nodiscard]] Scene build_scene(const SceneParams& params);
 
