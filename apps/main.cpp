@@ -62,10 +62,10 @@ int main(int argc, char** argv) {
       ->excludes(e_input);
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
   app::add_segmenter_options(*e, ev.segmenter, e_recon);
-  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned")
+  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned|hybrid")
       ->capture_default_str()
       ->excludes(e_recon);
-  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned: model file (default: shipped)")
+  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned|hybrid: model file (default: shipped)")
       ->excludes(e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
