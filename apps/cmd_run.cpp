@@ -60,6 +60,10 @@ void add_pipeline_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--min-confidence", o.recon.vjtr.min_confidence, "--depth learned: drop points of lower confidence (hybrid: repair them from the surface)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--hybrid-primary", o.hybrid_primary,
+                 "--depth hybrid: learned (network where confident, surface for the rest) | surface (surface "
+                 "where it resolves a point, network where confident for the rest)")
+      ->capture_default_str();
   cmd.add_option("--bcc", o.bcc, "BCC-Drop: paper (Algorithm 1)|cluster|none")->capture_default_str();
   cmd.add_option("--lambda", o.recon.bcc.lambda, "BCC-Drop paper mode: radial factor")->capture_default_str();
   cmd.add_option("--neighbor-fraction", o.recon.bcc.neighbor_fraction, "BCC-Drop: d_c neighbour fraction")
@@ -125,6 +129,7 @@ pipeline::RunOptions pipeline_options(const RunCliOptions& o) {
   ro.recon = o.recon;
   ro.recon.vjtr.selection = parse_point_selection(o.points);
   ro.recon.vjtr.depth = parse_depth_mode(o.depth);
+  ro.recon.vjtr.hybrid_primary = parse_hybrid_primary(o.hybrid_primary);
   ro.recon.bcc.mode = parse_bcc_mode(o.bcc);
   ro.max_frames = o.max_frames;
   ro.export_format = pipeline::parse_export_format(o.export_format);

@@ -27,6 +27,7 @@ struct RunCliOptions {
   std::size_t max_frames = 0;
   std::string export_format = "none";
   std::string points = "stride", depth = "surface", bcc = "cluster";  ///< Parsed by pipeline_options.
+  std::string hybrid_primary = "learned";  ///< --depth hybrid: learned|surface first.
   ReconstructParams recon;
   std::string vjtr_model;      ///< --depth learned: the .vjtr file; empty = the shipped model.
   bool resume = false;         ///< --resume: finish an interrupted run in --out.

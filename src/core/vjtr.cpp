@@ -178,15 +178,12 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
   return dropped;
 }
 
-/// Hybrid mode: the points the estimate was not confident about (`low`) are recovered and
-/// optimised against the object's own surface as in Surface mode, on a copy of the crop, so
-/// that the surface classification does not change what the learned points see. Those the
-/// surface resolves take its depth and leave `low`; returns how many.
-std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& selected, const VjtrParams& p,
+/// Hybrid mode, after fuse_learned: Surface mode's recovery and optimisation of the points
+/// `todo`, on a copy of the crop, so that the surface classification does not change what the
+/// learned points see. Learned first: `todo` are the low-confidence points; surface first: all
+/// selected points. Those the surface resolves take its depth and leave `low`; returns how many.
+std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& todo, const VjtrParams& p,
                              std::vector<std::uint8_t>& low) {
-  std::vector<std::uint32_t> todo;
-  for (auto s : selected)
-    if (low[s]) todo.push_back(s);
   Crop g = c;
   for (auto& st : g.state)
     if (st != kOutside) st = kUnknown;
@@ -194,7 +191,7 @@ std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& selected
   optimise_surface(g, todo, p);
   std::size_t n = 0;
   for (auto s : todo) {
-    if (g.state[s] != kGood && g.state[s] != kFixed) continue;
+    if (g.state[s] != kGood && g.state[s] != kFixed) continue;  // learned's result stays
     c.z[s] = g.z[s];
     c.state[s] = g.state[s];
     low[s] = 0;
@@ -204,6 +201,14 @@ std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& selected
 }
 
 }  // namespace
+
+HybridPrimary parse_hybrid_primary(const std::string& s) {
+  if (s == "learned") return HybridPrimary::Learned;
+  if (s == "surface") return HybridPrimary::Surface;
+  throw std::invalid_argument("unknown hybrid primary '" + s + "' (expected learned or surface)");
+}
+
+std::string to_string(HybridPrimary h) { return h == HybridPrimary::Surface ? "surface" : "learned"; }
 
 PointSelection parse_point_selection(const std::string& s) {
   if (s == "stride") return PointSelection::Stride;
@@ -338,9 +343,18 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
   if (uses_estimate(p.depth)) {
     low.assign(c.state.size(), 0);
     res.low_confidence = fuse_learned(c, selected, *estimate, p, low);
-    if (p.depth == DepthMode::Hybrid && res.low_confidence > 0) {
-      res.surface_fallback = surface_fallback(c, selected, p, low);
-      res.low_confidence -= res.surface_fallback;
+    if (p.depth == DepthMode::Hybrid) {
+      std::vector<std::uint32_t> todo;
+      const bool surface_first = p.hybrid_primary == HybridPrimary::Surface;
+      for (auto s : selected)
+        if (surface_first || low[s]) todo.push_back(s);
+      if (!todo.empty()) {
+        std::size_t unsure_before = 0, unsure_after = 0;
+        for (auto s : todo) unsure_before += low[s];
+        res.surface_fallback = surface_fallback(c, todo, p, low);
+        for (auto s : todo) unsure_after += low[s];
+        res.low_confidence -= unsure_before - unsure_after;
+      }
     }
   }
 

@@ -123,6 +123,7 @@ json params_json(const RunOptions& o) {
       {"tol_sigma", v.tol_sigma},
       {"noise_coeff_per_m", v.noise_coeff},
       {"min_confidence", v.min_confidence},
+      {"hybrid_primary", to_string(v.hybrid_primary)},
       {"bcc", to_string(b.mode)},
       {"bcc_neighbor_fraction", b.neighbor_fraction},
       {"bcc_lambda", b.lambda},

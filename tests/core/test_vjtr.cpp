@@ -467,5 +467,58 @@ TEST(VjtrHybrid, DropsOnlyWhereBothFailAndNeedsAnEstimate) {
   EXPECT_FALSE(uses_estimate(DepthMode::Surface));
 }
 
+TEST(VjtrHybrid, SurfaceFirstTakesTheSurfaceWhereItResolvesAndTheNetworkWhereItDoesNot) {
+  Scene s = plane_scene();
+  const Intrinsics K = s.frame.intrinsics;
+  // No depth in u < 60 (the surface reaches 12 px into it at most); the estimate is exact and
+  // confident everywhere except cells j >= 50 (u >= 120), where it is unsure and 5 cm off.
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < 60; ++u) s.frame.depth.at(u, v) = 0.0f;
+  DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) {
+    return plane_depth(K, u, v, s.n, s.d) + (u >= 124 ? 0.05 : 0.0);
+  });
+  for (int i = 0; i < 60; ++i)
+    for (int j = 50; j < 60; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
+  VjtrParams p;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  p.depth = DepthMode::Surface;
+  const VjtrResult surf = vjtr(s.frame, s.inst, 1, p);
+  p.depth = DepthMode::Hybrid;
+  p.hybrid_primary = HybridPrimary::Surface;
+  const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
+  // Every point is kept: the surface resolves all but the deep part of the hole, where the
+  // network is confident and exact.
+  EXPECT_EQ(r.points.size(), r.k);
+  EXPECT_EQ(r.low_confidence, 0u);
+  EXPECT_EQ(r.surface_fallback, surf.points.size());
+  EXPECT_LT(surf.points.size(), r.k);
+  std::vector<float> z_surf(kW * kH, -1.0f);
+  for (const auto& q : surf.points) z_surf[static_cast<std::size_t>(q.v) * kW + q.u] = q.p.z();
+  std::size_t from_network = 0;
+  for (const auto& q : r.points) {
+    const float zs = z_surf[static_cast<std::size_t>(q.v) * kW + q.u];
+    if (zs >= 0) {
+      EXPECT_EQ(q.p.z(), zs) << q.u << "," << q.v;  // the surface's depth where it has one
+    } else {
+      ++from_network;
+      EXPECT_LT(q.u, 50) << "only the deep part of the hole needs the network";
+    }
+    EXPECT_NEAR(q.p.z(), plane_depth(K, q.u, q.v, s.n, s.d), 2e-4) << q.u << "," << q.v;
+  }
+  EXPECT_EQ(from_network, r.k - surf.points.size());
+  EXPECT_GE(from_network, 18u * 80u);
+  // Where the network is unsure too, those points are dropped and counted.
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 15; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;  // u < 50
+  const VjtrResult r2 = vjtr(s.frame, s.inst, 1, p, &e);
+  EXPECT_EQ(r2.points.size() + r2.low_confidence, r2.k);
+  EXPECT_GE(r2.low_confidence, 18u * 80u - 80u);
+  EXPECT_EQ(parse_hybrid_primary("surface"), HybridPrimary::Surface);
+  EXPECT_EQ(to_string(HybridPrimary::Learned), "learned");
+  EXPECT_THROW((void)parse_hybrid_primary("both"), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace objrecon

@@ -35,15 +35,23 @@ enum class DepthMode {
   /// depth is kept where it agrees with the estimate, replaced where not, and points of low
   /// confidence are dropped.
   Learned,
-  /// Learned where the estimate is confident; where it is not (confidence < min_confidence,
-  /// or no estimate), the point is repaired by the Surface mode's recovery and optimisation
-  /// instead of dropped. Dropped only when both fail.
+  /// Learned and Surface combined (VjtrParams::hybrid_primary says which comes first): a point
+  /// takes the primary estimate where that resolves it (learned: confidence >= min_confidence;
+  /// surface: recovered or optimised), else the other one; dropped only when both fail.
   Hybrid,
 };
 [[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned|hybrid"
 [[nodiscard]] std::string to_string(DepthMode m);
 /// Whether the mode needs a DepthEstimate (Learned, Hybrid).
 [[nodiscard]] constexpr bool uses_estimate(DepthMode m) { return m == DepthMode::Learned || m == DepthMode::Hybrid; }
+
+/// Hybrid mode: the estimate a point takes first.
+enum class HybridPrimary {
+  Learned,  ///< The network where confident; the surface repairs the unsure points.
+  Surface,  ///< The geometric surface mode; the network (where confident) takes the points it drops.
+};
+[[nodiscard]] HybridPrimary parse_hybrid_primary(const std::string& s);  ///< "learned|surface"
+[[nodiscard]] std::string to_string(HybridPrimary h);
 
 struct VjtrParams {
   PointSelection selection = PointSelection::Stride;
@@ -88,6 +96,8 @@ struct VjtrParams {
   /// Learned mode: points whose estimated confidence is lower are dropped (counted in
   /// VjtrResult::low_confidence); hybrid mode repairs them from the surface. In [0, 1].
   double min_confidence = 0.5;
+  /// Hybrid mode: which of learned and surface comes first (see HybridPrimary).
+  HybridPrimary hybrid_primary = HybridPrimary::Learned;
   double min_depth_m = 0.1;        ///< Depth outside [min, max] counts as invalid, metres.
   double max_depth_m = 10.0;
   void validate() const;           ///< Throws std::invalid_argument.
@@ -105,9 +115,12 @@ struct VjtrResult {
   std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
   std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
   std::size_t edge_dropped = 0;         ///< Dropped on the contour ring or a grazing surface.
-  std::size_t low_confidence = 0;       ///< Learned/hybrid: dropped for low confidence.
-  /// Hybrid mode: low-confidence points whose depth came from the surface instead (kept, or
-  /// later dropped by the edge rules like any other point).
+  /// Learned: dropped for low confidence. Hybrid: dropped because neither estimate resolved
+  /// them (low confidence, no surface).
+  std::size_t low_confidence = 0;
+  /// Hybrid mode: points whose depth came from the surface (learned first: the low-confidence
+  /// ones the surface repaired; surface first: every point the surface resolved). They may
+  /// still be dropped by the edge rules like any other point.
   std::size_t surface_fallback = 0;
 };
 
