@@ -182,6 +182,8 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
 /// `todo`, on a copy of the crop, so that the surface classification does not change what the
 /// learned points see. Learned first: `todo` are the low-confidence points; surface first: all
 /// selected points. Those the surface resolves take its depth and leave `low`; returns how many.
+/// Surface first also takes the surface's classification of the unselected pixels, so that the
+/// edge rules' surface fits see what they see in Surface mode.
 std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& todo, const VjtrParams& p,
                              std::vector<std::uint8_t>& low) {
   Crop g = c;
@@ -189,6 +191,12 @@ std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& todo, co
     if (st != kOutside) st = kUnknown;
   g.z = g.raw;
   optimise_surface(g, todo, p);
+  if (p.hybrid_primary == HybridPrimary::Surface) {
+    std::vector<std::uint8_t> selected(c.state.size(), 0);
+    for (auto s : todo) selected[s] = 1;
+    for (std::size_t i = 0; i < c.state.size(); ++i)
+      if (!selected[i]) c.state[i] = g.state[i], c.z[i] = g.z[i];
+  }
   std::size_t n = 0;
   for (auto s : todo) {
     if (g.state[s] != kGood && g.state[s] != kFixed) continue;  // learned's result stays
