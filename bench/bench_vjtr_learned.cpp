@@ -87,7 +87,8 @@ void BM_LearnedForward(benchmark::State& st) {
   for (auto _ : st) benchmark::DoNotOptimize(est->forward(input, batch));
 }
 
-void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
+void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode,
+                         objrecon::HybridPrimary primary = objrecon::HybridPrimary::Learned) {
   const objrecon::bench::GtFrame* s = scene();
   if (!s || !std::filesystem::exists(model_path())) {
     st.SkipWithError("shared data ../shared/data/ycbv/0002 or the model is missing");
@@ -95,6 +96,7 @@ void BM_ReconstructFrame(benchmark::State& st, objrecon::DepthMode mode) {
   }
   objrecon::ReconstructParams p;
   p.vjtr.depth = mode;
+  p.vjtr.hybrid_primary = primary;
   p.threads = static_cast<int>(st.range(0));
   if (objrecon::uses_estimate(mode)) p.estimator = estimator(p.threads);
   std::size_t points = 0;
@@ -113,6 +115,12 @@ BENCHMARK_CAPTURE(BM_ReconstructFrame, learned, objrecon::DepthMode::Learned)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_ReconstructFrame, hybrid, objrecon::DepthMode::Hybrid)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ReconstructFrame, hybrid_surface_first, objrecon::DepthMode::Hybrid,
+                  objrecon::HybridPrimary::Surface)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
