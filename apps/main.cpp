@@ -62,10 +62,10 @@ int main(int argc, char** argv) {
       ->excludes(e_input);
   auto* e_recon = e->add_option("--recon", ev.recon, "Output folder of `objrecon run` (or --segmenter: reconstruct into --out first)");
   app::add_segmenter_options(*e, ev.segmenter, e_recon);
-  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned")
+  e->add_option("--depth", ev.depth, "Without --recon: VJTR depth raw|recover|surface|learned|hybrid")
       ->capture_default_str()
       ->excludes(e_recon);
-  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned: model file (default: shipped)")
+  e->add_option("--vjtr-model", ev.vjtr_model, "Without --recon, --depth learned|hybrid: model file (default: shipped)")
       ->excludes(e_recon);
   e->add_option("--pairs", ev.pairs, "Segment pairs per object (J >= 12)")->capture_default_str();
   e->add_option("--seed", ev.seed, "Seed for picking the pairs")->capture_default_str();
@@ -130,7 +130,7 @@ int main(int argc, char** argv) {
   sy->add_option("--threads", syn.threads, "Frames rendered at once")->capture_default_str();
   sy->add_option("--layout", syn.layout, "tabletop (one scene, a camera path) | ycb-train (a new scene of textured YCB models per frame) | office (a room: desk, shelf, chair, objects on all of them; one room per seed)")
       ->capture_default_str();
-  sy->add_option("--models-textured", syn.models_textured, "ycb-train, office: textured YCB models folder (<class>/textured.obj)");
+  sy->add_option("--models-textured", syn.models_textured, "ycb-train, office: textured YCB models folder (<class>/textured.obj); tabletop: use --objects of them (textured, YCB-Video class ids) instead of the built-in shapes");
   sy->add_option("--objects-min", syn.objects_min, "ycb-train: fewest YCB objects per scene")->capture_default_str();
   sy->add_option("--objects-max", syn.objects_max, "ycb-train: most YCB objects per scene")->capture_default_str();
   sy->add_option("--distractors-min", syn.distractors_min, "ycb-train: fewest distractor shapes (label 0)")

@@ -155,6 +155,10 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
     const int v = c.v0 + static_cast<int>(s / static_cast<std::uint32_t>(c.w));
     if (e.empty()) {
       c.state[s] = kBad;
+      if (p.depth == DepthMode::Hybrid) {  // no estimate: all to the surface
+        low[s] = 1;
+        ++dropped;
+      }
       continue;
     }
     const auto [z, conf] = e.sample(u, v);
@@ -174,7 +178,45 @@ std::size_t fuse_learned(Crop& c, const std::vector<std::uint32_t>& selected, co
   return dropped;
 }
 
+/// Hybrid mode, after fuse_learned: Surface mode's recovery and optimisation of the points
+/// `todo`, on a copy of the crop, so that the surface classification does not change what the
+/// learned points see. Learned first: `todo` are the low-confidence points; surface first: all
+/// selected points. Those the surface resolves take its depth and leave `low`; returns how many.
+/// Surface first also takes the surface's classification of the unselected pixels, so that the
+/// edge rules' surface fits see what they see in Surface mode.
+std::size_t surface_fallback(Crop& c, const std::vector<std::uint32_t>& todo, const VjtrParams& p,
+                             std::vector<std::uint8_t>& low) {
+  Crop g = c;
+  for (auto& st : g.state)
+    if (st != kOutside) st = kUnknown;
+  g.z = g.raw;
+  optimise_surface(g, todo, p);
+  if (p.hybrid_primary == HybridPrimary::Surface) {
+    std::vector<std::uint8_t> selected(c.state.size(), 0);
+    for (auto s : todo) selected[s] = 1;
+    for (std::size_t i = 0; i < c.state.size(); ++i)
+      if (!selected[i]) c.state[i] = g.state[i], c.z[i] = g.z[i];
+  }
+  std::size_t n = 0;
+  for (auto s : todo) {
+    if (g.state[s] != kGood && g.state[s] != kFixed) continue;  // learned's result stays
+    c.z[s] = g.z[s];
+    c.state[s] = g.state[s];
+    low[s] = 0;
+    ++n;
+  }
+  return n;
+}
+
 }  // namespace
+
+HybridPrimary parse_hybrid_primary(const std::string& s) {
+  if (s == "learned") return HybridPrimary::Learned;
+  if (s == "surface") return HybridPrimary::Surface;
+  throw std::invalid_argument("unknown hybrid primary '" + s + "' (expected learned or surface)");
+}
+
+std::string to_string(HybridPrimary h) { return h == HybridPrimary::Surface ? "surface" : "learned"; }
 
 PointSelection parse_point_selection(const std::string& s) {
   if (s == "stride") return PointSelection::Stride;
@@ -197,7 +239,8 @@ DepthMode parse_depth_mode(const std::string& s) {
   if (s == "recover") return DepthMode::Recover;
   if (s == "surface") return DepthMode::Surface;
   if (s == "learned") return DepthMode::Learned;
-  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover, surface or learned)");
+  if (s == "hybrid") return DepthMode::Hybrid;
+  throw std::invalid_argument("unknown depth mode '" + s + "' (expected raw, recover, surface, learned or hybrid)");
 }
 
 std::string to_string(DepthMode m) {
@@ -206,6 +249,7 @@ std::string to_string(DepthMode m) {
     case DepthMode::Recover: return "recover";
     case DepthMode::Surface: return "surface";
     case DepthMode::Learned: return "learned";
+    case DepthMode::Hybrid: return "hybrid";
   }
   return "?";
 }
@@ -276,8 +320,9 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
                 const VjtrParams& p, const DepthEstimate* estimate) {
   if (!frame.depth.same_size(frame.color) || !instance.mask.same_size(frame.depth))
     throw std::invalid_argument("vjtr: colour, depth and mask must have the same size");
-  if (p.depth == DepthMode::Learned && estimate == nullptr)
-    throw std::invalid_argument("vjtr: depth mode 'learned' needs a depth estimate (a learned VJTR model)");
+  if (uses_estimate(p.depth) && estimate == nullptr)
+    throw std::invalid_argument("vjtr: depth mode '" + to_string(p.depth) +
+                                "' needs a depth estimate (a learned VJTR model)");
   VjtrResult res;
   const BBox box = instance.box.empty() ? mask_bbox(instance.mask) : instance.box;  // tight box
   if (box.empty()) return res;
@@ -299,12 +344,26 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
       break;
     case DepthMode::Recover: recover_mean(c, selected, p.recovery_radius); break;
     case DepthMode::Surface: optimise_surface(c, selected, p); break;
-    case DepthMode::Learned: break;
+    case DepthMode::Learned:
+    case DepthMode::Hybrid: break;
   }
   std::vector<std::uint8_t> low;
-  if (p.depth == DepthMode::Learned) {
+  if (uses_estimate(p.depth)) {
     low.assign(c.state.size(), 0);
     res.low_confidence = fuse_learned(c, selected, *estimate, p, low);
+    if (p.depth == DepthMode::Hybrid) {
+      std::vector<std::uint32_t> todo;
+      const bool surface_first = p.hybrid_primary == HybridPrimary::Surface;
+      for (auto s : selected)
+        if (surface_first || low[s]) todo.push_back(s);
+      if (!todo.empty()) {
+        std::size_t unsure_before = 0, unsure_after = 0;
+        for (auto s : todo) unsure_before += low[s];
+        res.surface_fallback = surface_fallback(c, todo, p, low);
+        for (auto s : todo) unsure_after += low[s];
+        res.low_confidence -= unsure_before - unsure_after;
+      }
+    }
   }
 
   // Depth fusion: W = M^{-1} I (Eq. 5-6) with the optimised depth, colour from RGB'.

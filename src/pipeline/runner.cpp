@@ -123,6 +123,7 @@ json params_json(const RunOptions& o) {
       {"tol_sigma", v.tol_sigma},
       {"noise_coeff_per_m", v.noise_coeff},
       {"min_confidence", v.min_confidence},
+      {"hybrid_primary", to_string(v.hybrid_primary)},
       {"bcc", to_string(b.mode)},
       {"bcc_neighbor_fraction", b.neighbor_fraction},
       {"bcc_lambda", b.lambda},
@@ -213,6 +214,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
                     {"unresolved", o.unresolved},
                     {"edge_dropped", o.edge_dropped},
                     {"low_confidence", o.low_confidence},
+                    {"surface_fallback", o.surface_fallback},
                     {"bcc_dc_m", o.dc},
                     {"bcc_radius_m", o.radius}});
     if (o.object_id > 0) inst.back()["object_id"] = o.object_id;

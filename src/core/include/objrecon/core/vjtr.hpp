@@ -35,9 +35,23 @@ enum class DepthMode {
   /// depth is kept where it agrees with the estimate, replaced where not, and points of low
   /// confidence are dropped.
   Learned,
+  /// Learned and Surface combined (VjtrParams::hybrid_primary says which comes first): a point
+  /// takes the primary estimate where that resolves it (learned: confidence >= min_confidence;
+  /// surface: recovered or optimised), else the other one; dropped only when both fail.
+  Hybrid,
 };
-[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned"
+[[nodiscard]] DepthMode parse_depth_mode(const std::string& s);  ///< "raw|recover|surface|learned|hybrid"
 [[nodiscard]] std::string to_string(DepthMode m);
+/// Whether the mode needs a DepthEstimate (Learned, Hybrid).
+[[nodiscard]] constexpr bool uses_estimate(DepthMode m) { return m == DepthMode::Learned || m == DepthMode::Hybrid; }
+
+/// Hybrid mode: the estimate a point takes first.
+enum class HybridPrimary {
+  Learned,  ///< The network where confident; the surface repairs the unsure points.
+  Surface,  ///< The geometric surface mode; the network (where confident) takes the points it drops.
+};
+[[nodiscard]] HybridPrimary parse_hybrid_primary(const std::string& s);  ///< "learned|surface"
+[[nodiscard]] std::string to_string(HybridPrimary h);
 
 struct VjtrParams {
   PointSelection selection = PointSelection::Stride;
@@ -80,8 +94,10 @@ struct VjtrParams {
   double tol_sigma = 3.0;
   double noise_coeff = 0.0015;     ///< 1/m; sigma = 1.5 mm at 1 m.
   /// Learned mode: points whose estimated confidence is lower are dropped (counted in
-  /// VjtrResult::low_confidence). In [0, 1].
+  /// VjtrResult::low_confidence); hybrid mode repairs them from the surface. In [0, 1].
   double min_confidence = 0.5;
+  /// Hybrid mode: which of learned and surface comes first (see HybridPrimary).
+  HybridPrimary hybrid_primary = HybridPrimary::Learned;
   double min_depth_m = 0.1;        ///< Depth outside [min, max] counts as invalid, metres.
   double max_depth_m = 10.0;
   void validate() const;           ///< Throws std::invalid_argument.
@@ -99,7 +115,13 @@ struct VjtrResult {
   std::size_t repaired = 0;             ///< Raw depth replaced by the surface estimate.
   std::size_t unresolved = 0;           ///< Selected but dropped: no depth and no support.
   std::size_t edge_dropped = 0;         ///< Dropped on the contour ring or a grazing surface.
-  std::size_t low_confidence = 0;       ///< Learned mode: dropped for low confidence.
+  /// Learned: dropped for low confidence. Hybrid: dropped because neither estimate resolved
+  /// them (low confidence, no surface).
+  std::size_t low_confidence = 0;
+  /// Hybrid mode: points whose depth came from the surface (learned first: the low-confidence
+  /// ones the surface repaired; surface first: every point the surface resolved). They may
+  /// still be dropped by the edge rules like any other point.
+  std::size_t surface_fallback = 0;
 };
 
 /// Lattice offset a for stride selection: pixels with (u + a v) mod stride == 0 form a lattice
@@ -112,8 +134,9 @@ struct VjtrResult {
 
 /// Runs VJTR on one instance. Preconditions: frame colour, depth and mask have one size, the
 /// intrinsics are valid, and instance.box, unless empty, contains the whole mask. Points carry (u, v), `instance_id` and the instance's class.
-/// Learned mode needs `estimate` (throws std::invalid_argument without one); an empty estimate
-/// leaves every point unresolved. Other modes ignore it.
+/// Learned and hybrid modes need `estimate` (throws std::invalid_argument without one); an
+/// empty estimate leaves every point unresolved (learned) or to the surface (hybrid). Other
+/// modes ignore it.
 [[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
                               std::uint16_t instance_id, const VjtrParams& params,
                               const DepthEstimate* estimate = nullptr);
