@@ -1,12 +1,15 @@
 #include "cmd_render.hpp"
 
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <exception>
 #include <stdexcept>
 
 #include "objrecon/core/reconstruct.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/io/image_io.hpp"
+#include "objrecon/viz/fused_scene.hpp"
 #include "objrecon/viz/offscreen.hpp"
 
 namespace objrecon::app {
@@ -19,6 +22,33 @@ void parse_size(const std::string& s, int& width, int& height) {
   width = w;
   height = h;
 }
+
+namespace {
+
+/// --fused: the fused models in the world frame with the camera path up to the frame, and the
+/// frame's image (with its masks) beside them.
+int render_fused(const RenderCliOptions& o, const Frame& frame, viz::DrawOptions d, int w, int h) {
+  viz::VizScene scene = viz::load_fused_run(o.fused, o.frame_given ? o.frame : SIZE_MAX);
+  scene.image = frame.color;
+  const auto masks = std::filesystem::path(o.fused) / (frame.id + "-instances.png");
+  std::error_code ec;
+  if (o.frame_given && std::filesystem::is_regular_file(masks, ec)) scene.masks = io::read_label_png16(masks);
+  if (!(scene.intrinsics.fx > 0)) scene.intrinsics = frame.intrinsics;
+  d.point_size_m = 0.003f;  // the fused points lie about one 2 mm voxel apart
+  const viz::Layout lay = viz::layout_for(scene.image.width, scene.image.height, d.show_image, w, h);
+  d.camera = viz::fused_camera(scene, static_cast<float>(lay.view_w) / static_cast<float>(h));
+  if (o.view != "orbit") d.camera = viz::camera_for(viz::parse_view_kind(o.view), scene,
+                                                    static_cast<float>(lay.view_w) / static_cast<float>(h));
+  d.overlay = {"FUSED, WORLD FRAME (FIRST CAMERA)", "CAMERA PATH TO FRAME " + scene.frame_id,
+               std::to_string(scene.objects.size()) + " OBJECTS  " + std::to_string(scene.point_count()) + " POINTS"};
+  viz::OffscreenRenderer r(w, h);
+  io::write_color_png(o.out, viz::posterize(r.render(scene, d), o.bits));
+  std::fprintf(stderr, "objrecon render: fused %s (%zu objects, path to frame %s) -> %s\n", o.fused.c_str(),
+               scene.objects.size(), scene.frame_id.c_str(), o.out.c_str());
+  return 0;
+}
+
+}  // namespace
 
 int run_render_command(const RenderCliOptions& o) {
   try {
@@ -39,6 +69,7 @@ int run_render_command(const RenderCliOptions& o) {
     source->seek(o.frame);
     const auto frame = source->next();
     if (!frame) throw std::out_of_range(o.input + ": no frame " + std::to_string(o.frame));
+    if (!o.fused.empty()) return render_fused(o, *frame, d, w, h);
     viz::VizScene scene;
     if (!o.recon.empty()) {
       scene = viz::load_recon_frame(o.recon, *frame);

@@ -20,6 +20,8 @@ struct RenderCliOptions {
   std::size_t frame = 0;        ///< Position of the frame in the recording, 0-based.
   double depth_scale = 1000.0;  ///< Plain folder: depth value / scale = metres.
   int bits = 8;                 ///< Colour bits per channel in the PNG (5 keeps docs images small).
+  std::string fused;            ///< Output folder of `objrecon run --fuse`: draw its fused models and camera path.
+  bool frame_given = false;     ///< --frame was given (--fused: the path up to it; else the whole path).
 };
 
 /// Renders and writes the PNG; returns the exit code (errors print one line and return 1).

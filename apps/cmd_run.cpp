@@ -91,6 +91,10 @@ void add_fusion_options(CLI::App& cmd, RunCliOptions& o) {
   cmd.add_option("--track", o.track, "--fuse: ICP on static surfaces only (objects masked) | all (objects too)")
       ->capture_default_str()
       ->check(CLI::IsMember({"static", "all"}));
+  cmd.add_option("--segment-every", o.segment_every,
+                 "--fuse: segment every N-th frame; the others carry the masks by projecting the object models")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd.add_option("--fuse-voxel", f.tsdf.voxel_size, "--fuse: voxel size, m")->capture_default_str();
   cmd.add_option("--fuse-truncation", f.tsdf.truncation, "--fuse: TSDF truncation, m")->capture_default_str();
   cmd.add_option("--fuse-min-weight", f.min_weight, "--fuse: output only voxels fused from this many views")
@@ -153,8 +157,11 @@ int run_command(const RunCliOptions& o) {
       fusion = std::make_unique<pipeline::FusionRun>(
           fp, o.poses.empty() ? std::vector<pipeline::StampedPose>{} : pipeline::read_tum_trajectory(o.poses));
       fusion->attach(ro);
+      ro.segment_every = o.segment_every;
     } else if (!o.poses.empty()) {
       throw std::invalid_argument("--poses needs --fuse");
+    } else if (o.segment_every > 1) {
+      throw std::invalid_argument("--segment-every needs --fuse (the masks are carried by the fused models)");
     }
     std::fprintf(stderr, "objrecon run: %s -> %s\n", source->description().c_str(), o.out.c_str());
     ProgressBar bar("frames");

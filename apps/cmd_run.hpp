@@ -35,6 +35,7 @@ struct RunCliOptions {
   std::string poses;           ///< --poses: TUM trajectory of known camera poses; empty = ICP.
   fusion::FusionParams fusion;
   std::string track = "static";  ///< --track static|all (FusionParams::track_static_only).
+  std::size_t segment_every = 1;  ///< --segment-every N: segment every N-th frame, carry the masks between.
 };
 
 /// --fuse, --poses and the fusion parameters (objrecon run only), into `o`.

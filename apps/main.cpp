@@ -89,6 +89,8 @@ int main(int argc, char** argv) {
   rn->add_option("--bits", rd.bits, "Colour bits per channel in the PNG (5 = small docs images)")->capture_default_str();
   rn->add_option("--format", rd.format, "auto|ycbv|tum|folder")->capture_default_str();
   rn->add_option("--depth-scale", rd.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
+  rn->add_option("--fused", rd.fused, "Output folder of `objrecon run --fuse`: the fused models and the camera path "
+                                     "(to --frame, else the whole run) in the world frame");
 
   app::ViewCliOptions vw;
   auto* vi = app.add_subcommand("view", "Interactive viewer; the pipeline runs beside it");
@@ -155,7 +157,10 @@ int main(int argc, char** argv) {
   if (e->parsed()) return app::run_eval_command(ev);
   if (sy->parsed()) return app::run_synth_command(syn);
   if (g->parsed()) return app::run_gt_depth_command(gd);
-  if (rn->parsed()) return app::run_render_command(rd);
+  if (rn->parsed()) {
+    rd.frame_given = rn->count("--frame") > 0;
+    return app::run_render_command(rd);
+  }
   if (vi->parsed()) return app::run_view_command(vw);
   if (re->parsed()) return app::run_record_command(rc);
   return 1;

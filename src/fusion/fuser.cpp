@@ -29,6 +29,10 @@ Fuser::Fuser(const FusionParams& params) : params_(params) { params_.validate();
 Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& rec, FrameFusion& out) {
   const LabelImage* exclude =
       params_.track_static_only && rec.instances.same_size(frame.depth) ? &rec.instances : nullptr;
+  return track_camera(frame, exclude, out);
+}
+
+Eigen::Isometry3d Fuser::track_camera(const Frame& frame, const LabelImage* exclude, FrameFusion& out) {
   std::vector<VertexMap> pyr = make_pyramid(frame.depth, frame.intrinsics, exclude, params_.icp);
   if (trajectory_.empty()) {
     key_pyramid_ = std::move(pyr);

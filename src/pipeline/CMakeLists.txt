@@ -4,6 +4,7 @@ add_library(objrecon_pipeline
   runner.cpp
   resume.cpp
   fusion_run.cpp
+  mask_carry.cpp
   batch.cpp
   batch_merge.cpp
 )

@@ -123,13 +123,18 @@ std::optional<Eigen::Isometry3d> FusionRun::known_pose(const Frame& frame) {
 }
 
 void FusionRun::on_frame(const Frame& frame, FrameReconstruction& rec) {
-  const fusion::FrameFusion r = fuser_.process(frame, rec, known_pose(frame));
+  std::optional<Eigen::Isometry3d> pose;
+  if (carried_pose_ && carried_pose_->first == frame.index) pose = carried_pose_->second;  // tracked by carry_masks
+  else pose = known_pose(frame);
+  carried_pose_.reset();
+  const fusion::FrameFusion r = fuser_.process(frame, rec, pose);
   for (std::size_t i = 0; i < rec.objects.size(); ++i) rec.objects[i].object_id = r.object_ids[i];
   stamps_.push_back(frame_stamp(frame));
 }
 
 void FusionRun::attach(RunOptions& options) {
   options.on_frame = [this](const Frame& f, FrameReconstruction& rec) { on_frame(f, rec); };
+  options.carry_masks = [this](const Frame& f, std::vector<Instance>& inst) { return carry_masks(f, inst); };
   const std::filesystem::path dir = options.out_dir;
   options.on_finish = [this, dir] {
     if (!dir.empty()) write(dir);

@@ -78,6 +78,7 @@ struct WriteItem {
   FrameReconstruction rec;
   StageTimes t;
   std::optional<FrameRecord> done;
+  bool masks_carried = false;
 };
 
 /// Records the first error raised on any thread.
@@ -193,10 +194,13 @@ double median(std::vector<double> v) {
 void RunOptions::validate() const {
   recon.validate();
   if (queue_depth == 0) throw std::invalid_argument("run: queue_depth must be >= 1");
+  if (segment_every == 0) throw std::invalid_argument("run: segment_every must be >= 1");
+  if (segment_every > 1 && !carry_masks)
+    throw std::invalid_argument("run: segment_every > 1 needs masks to carry between segmentations (fusion)");
 }
 
 std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const StageTimes& t,
-                       const RunOptions& options) {
+                       const RunOptions& options, bool masks_carried) {
   json inst = json::array();
   for (const auto& o : rec.objects) {
     inst.push_back({{"id", o.id},
@@ -228,6 +232,7 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
          {"instances", inst},
          {"stage_ms", times_json(t)},
          {"parameters", params_json(options)}};
+  if (options.segment_every > 1) j["masks"] = masks_carried ? "carried" : "segmented";
   return j.dump(2) + "\n";
 }
 
@@ -299,7 +304,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
           }
           item->t.write = ms_since(t0);
           io::write_text_atomic(options.out_dir / (id + ".json"),
-                                frame_json(item->frame, item->rec, item->t, options));
+                                frame_json(item->frame, item->rec, item->t, options, item->masks_carried));
         }
         item->t.write = ms_since(t0);
         std::size_t done = 0;
@@ -332,7 +337,10 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         continue;
       }
       auto t0 = Clock::now();
-      segmenter.segment_into(item->frame, workspace.get(), inst);
+      bool carried = false;
+      if (options.segment_every > 1 && item->frame.index % options.segment_every != 0)
+        carried = options.carry_masks(item->frame, inst);
+      if (!carried) segmenter.segment_into(item->frame, workspace.get(), inst);
       item->t.segment = ms_since(t0);
       FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
       item->t.vjtr = rec.vjtr_ms;
@@ -342,7 +350,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         options.on_frame(item->frame, rec);
         item->t.fuse = ms_since(t0);
       }
-      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t, {}})) break;
+      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t, {}, carried})) break;
     }
   } catch (...) {
     error.set(std::current_exception());

@@ -11,6 +11,7 @@ find_path(OBJRECON_GLCOREARB_DIR NAMES GL/glcorearb.h REQUIRED)
 add_library(objrecon_viz
   camera.cpp
   font.cpp
+  fused_scene.cpp
   gl_api.cpp
   offscreen.cpp
   renderer.cpp

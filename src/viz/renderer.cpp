@@ -226,6 +226,13 @@ void Renderer::set_scene(const VizScene& scene) {
   add(raw, raw_);
   add(kept, kept_);
   add(dropped, dropped_);
+  lines_.first = static_cast<int>(v.size());
+  for (const auto& l : scene.lines)
+    for (const Eigen::Vector3f& p : {l.a, l.b}) {
+      const Eigen::Vector3f w = to_world(p);
+      v.push_back({w.x(), w.y(), w.z(), {l.color.r, l.color.g, l.color.b, 255}, {l.color.r, l.color.g, l.color.b, 255}});
+    }
+  lines_.count = static_cast<int>(v.size()) - lines_.first;
   gl_.BindBuffer(GL_ARRAY_BUFFER, vbo3d_);
   gl_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Vertex3d)), v.data(), GL_STATIC_DRAW);
 
@@ -284,6 +291,11 @@ void Renderer::draw(const DrawOptions& o, int width, int height) {
   if (o.layers.raw) points(raw_);
   if (o.layers.vjtr || o.layers.bcc) points(kept_);
   if (o.layers.vjtr) points(dropped_);
+  if (lines_.count > 0) {  // camera path and frustum: their own colour in every colour mode
+    gl_.Uniform1i(mode, 0);
+    gl_.DrawArrays(GL_LINES, lines_.first, lines_.count);
+    gl_.Uniform1i(mode, o.colors == ColorMode::True ? 0 : 1);
+  }
   if (o.layers.dropped_red) {
     gl_.Uniform1i(mode, 2);
     gl_.Uniform3f(gl_.GetUniformLocation(prog3d_, "fixed_col"), 1.0f, 0.1f, 0.1f);

@@ -3,3 +3,4 @@ objrecon_add_test(test_fusion_mesh SOURCES test_surface_mesh.cpp LIBS objrecon::
 objrecon_add_test(test_fusion_tsdf SOURCES test_tsdf_volume.cpp LIBS objrecon::fusion)
 objrecon_add_test(test_fusion_icp SOURCES test_icp.cpp LIBS objrecon::fusion)
 objrecon_add_test(test_fusion_fuser SOURCES test_fuser.cpp LIBS objrecon::fusion)
+objrecon_add_test(test_fusion_projection SOURCES test_model_projection.cpp LIBS objrecon::fusion)

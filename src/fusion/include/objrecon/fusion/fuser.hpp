@@ -64,6 +64,12 @@ class Fuser {
   FrameFusion process(const Frame& frame, const FrameReconstruction& rec,
                       const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt);
 
+  /// Tracks the camera of `frame` by ICP against the keyframe (updating it), leaving out the
+  /// pixels where `exclude` is non-zero (null: every pixel), and returns camera -> world without
+  /// fusing anything; pass the pose to process() next. For frames whose masks come after the
+  /// pose (masks carried by projecting the models, `--segment-every`).
+  Eigen::Isometry3d track_camera(const Frame& frame, const LabelImage* exclude, FrameFusion& out);
+
   [[nodiscard]] const std::vector<FusedObject>& objects() const { return objects_; }
   /// Camera pose of every processed frame, in order.
   [[nodiscard]] const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }

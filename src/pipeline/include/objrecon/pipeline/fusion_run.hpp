@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "objrecon/fusion/fuser.hpp"
@@ -47,6 +48,12 @@ class FusionRun {
   /// options.out_dir (nothing is written when it is empty). *this must outlive the run.
   void attach(RunOptions& options);
 
+  /// Masks of a frame that is not segmented (RunOptions::carry_masks, mask_carry.cpp): the
+  /// camera pose (known, or ICP with the models projected at the previous pose masked out
+  /// under --track static), then the models projected into that pose, one instance per
+  /// visible model. False when there is no model yet. The pose is reused by the frame's fusion.
+  bool carry_masks(const Frame& frame, std::vector<Instance>& instances);
+
   [[nodiscard]] const fusion::Fuser& fuser() const { return fuser_; }
   /// Writes trajectory.txt, objects/ and objects.json into dir (atomically, file by file).
   void write(const std::filesystem::path& dir) const;
@@ -59,6 +66,7 @@ class FusionRun {
   std::vector<StampedPose> poses_;
   std::optional<Eigen::Isometry3d> T_file_first_;  ///< Inverse of the first frame's file pose.
   std::vector<double> stamps_;
+  std::optional<std::pair<std::size_t, Eigen::Isometry3d>> carried_pose_;  ///< (frame index, pose) of carry_masks.
 };
 
 }  // namespace objrecon::pipeline

@@ -63,6 +63,13 @@ struct RunOptions {
   std::function<void(const Frame&, FrameReconstruction&)> on_frame;
   /// Called once after the last frame is written and before summary.json (fusion outputs).
   std::function<void()> on_finish;
+  /// Segment only the frames whose index is a multiple of this (>= 1); the others take their
+  /// instances from carry_masks (fusion: the object models projected into the frame), and
+  /// their FID.json says "masks": "carried" ("segmented" on the others). Needs carry_masks when > 1.
+  std::size_t segment_every = 1;
+  /// Fills the instances of a frame that is not segmented (time counted as its segment stage);
+  /// returns false when it cannot (no models yet), and the frame is segmented instead.
+  std::function<bool(const Frame&, std::vector<Instance>&)> carry_masks;
   void validate() const;
 };
 
@@ -78,8 +85,9 @@ using Progress = std::function<void(std::size_t, std::size_t)>;
                              const RunOptions& options, const Progress& progress = {});
 
 /// The per-frame JSON document (instances, stage_ms, parameters), as written to FID.json.
+/// `masks_carried`: written as "masks" when options.segment_every > 1.
 [[nodiscard]] std::string frame_json(const Frame& frame, const FrameReconstruction& rec,
-                                     const StageTimes& t, const RunOptions& options);
+                                     const StageTimes& t, const RunOptions& options, bool masks_carried = false);
 
 /// The "parameters" object of FID.json and summary.json (segmenter, VJTR, BCC-Drop, threads), as JSON text.
 [[nodiscard]] std::string parameters_json(const RunOptions& options);

@@ -70,7 +70,7 @@ class Renderer {
   };
   const GlApi& gl_;
   unsigned prog3d_ = 0, prog2d_ = 0, vao3d_ = 0, vbo3d_ = 0, vao2d_ = 0, vbo2d_ = 0, tex_ = 0;
-  Range raw_, kept_, dropped_;
+  Range raw_, kept_, dropped_, lines_;
   struct Label {
     std::uint16_t id = 0;
     std::string text;

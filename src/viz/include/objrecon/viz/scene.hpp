@@ -23,6 +23,12 @@ struct VizObject {
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  ///< Of `kept`, camera frame, metres.
 };
 
+/// A line segment, in the frame of the points (the sensor's, or the world of a fused scene).
+struct VizLine {
+  Eigen::Vector3f a = Eigen::Vector3f::Zero(), b = Eigen::Vector3f::Zero();
+  Rgb8 color{255, 255, 255};
+};
+
 struct VizScene {
   std::string frame_id;
   ColorImage image;           ///< Input colour image (may be empty).
@@ -31,6 +37,7 @@ struct VizScene {
   LabelImage masks;           ///< Instance id per pixel of `image` (0 = none; may be empty).
   /// Overlay lines, e.g. {"vjtr", 3.2} in milliseconds, in display order.
   std::vector<std::pair<std::string, double>> timings_ms;
+  std::vector<VizLine> lines;  ///< Drawn with the points (depth-tested), 1 px wide: camera path, frustum.
   [[nodiscard]] std::size_t point_count() const;
 };
 
