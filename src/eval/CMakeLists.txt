@@ -8,6 +8,7 @@ add_library(objrecon_eval
   report.cpp
   evaluate.cpp
   fused_eval.cpp
+  fused_segments.cpp
   plots.cpp
   segmentation.cpp
   segmentation_report.cpp

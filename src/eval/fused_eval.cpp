@@ -15,6 +15,7 @@
 #include "objrecon/core/camera.hpp"
 #include "objrecon/core/mesh_distance.hpp"
 #include "objrecon/core/rasterizer.hpp"
+#include "objrecon/eval/fused_segments.hpp"
 #include "objrecon/io/atomic_file.hpp"
 #include "objrecon/io/image_io.hpp"
 #include "objrecon/io/mesh_io.hpp"
@@ -25,7 +26,8 @@ namespace {
 using nlohmann::json;
 
 /// objects/<id>.ply as written by run --fuse: positions only.
-std::vector<Eigen::Vector3d> read_fused_points(const std::filesystem::path& path) {
+std::vector<Eigen::Vector3d> read_fused_points(const std::filesystem::path& path,
+                                               std::vector<OrientedPoint>* oriented = nullptr) {
   const std::string b = io::read_file_bytes(path);
   const auto end = b.find("end_header\n");
   const auto vpos = b.find("element vertex ");
@@ -39,6 +41,11 @@ std::vector<Eigen::Vector3d> read_fused_points(const std::filesystem::path& path
     float xyz[3];
     std::memcpy(xyz, b.data() + start + i * stride, sizeof xyz);
     pts[i] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+    if (oriented) {
+      float n[3];
+      std::memcpy(n, b.data() + start + i * stride + 15, sizeof n);
+      oriented->push_back({pts[i], Eigen::Vector3d(n[0], n[1], n[2])});
+    }
   }
   return pts;
 }
@@ -122,6 +129,36 @@ class RadiusGrid {
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
+/// The ground truth of one frame that Eq. (15) segments are sampled in.
+struct SegmentView {
+  std::size_t frame = 0;
+  Eigen::Isometry3d T_cam_world;
+  Intrinsics K;
+  DepthImage depth;
+  LabelImage owner;
+};
+
+/// Eq. (15)-(16) of one fused model over the sampled frames (a fixed seed per frame and object).
+void add_segment_errors(FusedObjectEval& o, const std::vector<OrientedPoint>& model, const std::vector<SegmentView>& views,
+                        const FusedEvalParams& params) {
+  double abs_sum = 0, rel_sum = 0;
+  for (const auto& v : views) {
+    const std::uint64_t seed = params.segments.seed ^ (static_cast<std::uint64_t>(v.frame) << 16) ^
+                               static_cast<std::uint64_t>(o.class_id);
+    const SegmentErrors e = fused_segment_errors(model, v.T_cam_world, v.K, v.depth, v.owner,
+                                                 static_cast<std::uint16_t>(o.class_id), params.segments, seed);
+    for (std::size_t i = 0; i < e.rel.size(); ++i) {
+      abs_sum += e.abs_m[i];
+      rel_sum += e.rel[i];
+    }
+    o.pairs += e.rel.size();
+  }
+  if (o.pairs) {
+    o.seg_abs_mm = 1000 * abs_sum / static_cast<double>(o.pairs);
+    o.seg_rel_pct = 100 * rel_sum / static_cast<double>(o.pairs);
+  }
+}
+
 struct GtAcc {
   std::vector<int> cover;  ///< Covering id per frame where the object is labelled (0 = none).
   std::unordered_map<std::uint64_t, Eigen::Vector3d> seen;  ///< World points, one per 1 mm cell.
@@ -134,6 +171,8 @@ void FusedEvalParams::validate() const {
   if (pixel_stride < 1) throw std::invalid_argument("FusedEvalParams: pixel_stride must be >= 1");
   if (!(min_cover > 0 && min_cover <= 1)) throw std::invalid_argument("FusedEvalParams: min_cover must be in (0, 1]");
   if (threads < 1) throw std::invalid_argument("FusedEvalParams: threads must be >= 1");
+  if (segment_frames < 1) throw std::invalid_argument("FusedEvalParams: segment_frames must be >= 1");
+  segments.validate();
 }
 
 FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesystem::path& dir,
@@ -156,6 +195,10 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
   std::map<int, TriangleMesh> meshes;
   std::vector<ObjectPose> first_poses;
   std::vector<Eigen::Vector3d> est, gt;
+  std::vector<SegmentView> seg_views;  // Eq. (15): the ground truth of the sampled frames
+  const std::size_t seg_stride =
+      std::max<std::size_t>(1, (std::min(source->size().value_or(traj.size()), traj.size()) + params.segment_frames - 1) /
+                                   params.segment_frames);
   std::size_t t = 0;
   while (auto f = source->next()) {
     if (t >= traj.size()) break;
@@ -206,6 +249,7 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
         const auto k = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * 1000)) + (1 << 20)) & 0x1FFFFF; };
         acc[c].seen.emplace((k(w.x()) << 42) | (k(w.y()) << 21) | k(w.z()), w);
       }
+    if (t % seg_stride == 0) seg_views.push_back({t, T_gt.inverse(), f->intrinsics, r.depth, r.owner});
     for (const auto& [c, n] : area) {
       int best = 0;
       std::size_t bn = 0;
@@ -232,7 +276,7 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     }
     rep.ate_rmse_m = std::sqrt(sq / static_cast<double>(t));
   }
-  std::size_t with_model = 0;
+  std::size_t with_model = 0, with_segments = 0;
   for (auto& [c, a] : acc) {
     FusedObjectEval o;
     o.class_id = c;
@@ -250,7 +294,8 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     for (const auto& [id, n] : count)
       if (o.fused_id == 0 || n > count[o.fused_id]) o.fused_id = id;
     if (o.fused_id > 0) {
-      const auto pts = read_fused_points(dir / "objects" / (std::to_string(o.fused_id) + ".ply"));
+      std::vector<OrientedPoint> oriented;
+      const auto pts = read_fused_points(dir / "objects" / (std::to_string(o.fused_id) + ".ply"), &oriented);
       o.points = pts.size();
       const ObjectPose* p0 = nullptr;
       for (const auto& p : first_poses)
@@ -271,6 +316,12 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
         rep.p95_mm += o.p95_mm;
         rep.completeness += o.completeness;
         ++with_model;
+        add_segment_errors(o, oriented, seg_views, params);
+        if (o.pairs) {
+          rep.seg_abs_mm += o.seg_abs_mm;
+          rep.seg_rel_pct += o.seg_rel_pct;
+          ++with_segments;
+        }
       }
     }
     rep.objects.push_back(o);
@@ -279,6 +330,10 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     rep.mean_mm /= static_cast<double>(with_model);
     rep.p95_mm /= static_cast<double>(with_model);
     rep.completeness /= static_cast<double>(with_model);
+  }
+  if (with_segments) {
+    rep.seg_abs_mm /= static_cast<double>(with_segments);
+    rep.seg_rel_pct /= static_cast<double>(with_segments);
   }
   return rep;
 }
@@ -303,6 +358,14 @@ std::string FusedEvalReport::to_markdown() const {
   }
   std::snprintf(b, sizeof b, "| **mean** | | | | | | %.2f / %.2f | %.1f |\n", mean_mm, p95_mm, 100 * completeness);
   s << b;
+  s << "\nEq. (15)-(16) on the fused models (segments between visible fused points near the object's contour, "
+       "seen from the ground-truth cameras):\n\n| object | segments | mean abs (mm) | Err (%) |\n|---|---:|---:|---:|\n";
+  for (const auto& o : objects) {
+    std::snprintf(b, sizeof b, "| %s | %zu | %.2f | %.2f |\n", o.class_name.c_str(), o.pairs, o.seg_abs_mm, o.seg_rel_pct);
+    s << b;
+  }
+  std::snprintf(b, sizeof b, "| **mean** | | %.2f | %.2f |\n", seg_abs_mm, seg_rel_pct);
+  s << b;
   return s.str();
 }
 
@@ -312,10 +375,12 @@ std::string FusedEvalReport::to_json() const {
     objs.push_back({{"class_id", o.class_id}, {"class_name", o.class_name}, {"fused_id", o.fused_id}, {"ids", o.ids},
                     {"switches", o.switches}, {"frames_covered", o.frames_covered}, {"frames_labelled", o.frames_seen},
                     {"points", o.points}, {"accuracy_mean_mm", o.mean_mm}, {"accuracy_p95_mm", o.p95_mm},
-                    {"completeness", o.completeness}});
+                    {"completeness", o.completeness}, {"segments", o.pairs}, {"seg_abs_mm", o.seg_abs_mm},
+                    {"seg_rel_pct", o.seg_rel_pct}});
   json j{{"scene", scene}, {"recon", recon}, {"frames", frames}, {"fused_objects", fused_objects},
          {"ate_rmse_m", ate_rmse_m}, {"ate_max_m", ate_max_m}, {"objects", objs},
-         {"mean", {{"accuracy_mean_mm", mean_mm}, {"accuracy_p95_mm", p95_mm}, {"completeness", completeness}}}};
+         {"mean", {{"accuracy_mean_mm", mean_mm}, {"accuracy_p95_mm", p95_mm}, {"completeness", completeness},
+                   {"seg_abs_mm", seg_abs_mm}, {"seg_rel_pct", seg_rel_pct}}}};
   return j.dump(2) + "\n";
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "objrecon/eval/metrics.hpp"
 #include "objrecon/io/frame_source.hpp"
 
 namespace objrecon::eval {
@@ -25,6 +26,10 @@ struct FusedEvalParams {
   int pixel_stride = 2;           ///< Seen surface sampled every this many pixels (>= 1).
   double min_cover = 0.3;         ///< An id covers a GT object when it holds this share of its label pixels (0..1].
   int threads = 1;                ///< Mesh-distance threads (>= 1).
+  /// Eq. (15)-(16) on the fused models: segments per object are sampled in at most this many
+  /// frames, evenly spread (>= 1); the rest of EvalParams (J = pairs, band, seed) as `eval`.
+  std::size_t segment_frames = 30;
+  EvalParams segments;
   void validate() const;          ///< Throws std::invalid_argument naming the bad value.
 };
 
@@ -38,6 +43,8 @@ struct FusedObjectEval {
   std::size_t points = 0;          ///< Fused points of fused_id.
   double mean_mm = 0, p95_mm = 0;  ///< Model accuracy.
   double completeness = 0;         ///< 0..1.
+  std::size_t pairs = 0;           ///< Eq. (15) segments measured on the fused model.
+  double seg_abs_mm = 0, seg_rel_pct = 0;  ///< Their mean |L - L_gt| (mm) and mean e_j (%).
 };
 
 struct FusedEvalReport {
@@ -51,6 +58,7 @@ struct FusedEvalReport {
   std::string gt_trajectory_tum;
   // Means over the GT objects with a fused model.
   double mean_mm = 0, p95_mm = 0, completeness = 0;
+  double seg_abs_mm = 0, seg_rel_pct = 0;  ///< Eq. (15)-(16), mean over the objects with segments.
   [[nodiscard]] std::string to_markdown() const;
   [[nodiscard]] std::string to_json() const;
 };
