@@ -2,6 +2,8 @@
 #include "segmenters.hpp"
 
 #include <chrono>
+#include <cstdint>
+#include <memory>
 #include <cstdio>
 #include <exception>
 #include <mutex>
@@ -11,6 +13,8 @@
 #include "cmd_render.hpp"
 #include "objrecon/segment/geometric.hpp"
 #include "objrecon/segment/ground_truth.hpp"
+#include "objrecon/fusion/fuser.hpp"
+#include "objrecon/viz/fused_scene.hpp"
 #include "objrecon/viz/scene.hpp"
 #ifdef OBJRECON_VIZ_HAVE_GLFW
 #include "objrecon/viz/viewer.hpp"
@@ -31,13 +35,48 @@ struct PipelineResult {
   std::string error;
 };
 
-/// The producer: read -> segment -> VJTR -> BCC-Drop -> mailbox, never waiting for the viewer.
+/// --fuse: the fused models so far (world = first camera), the camera path with the current
+/// frustum, and the frame's image with its masks.
+viz::VizScene fused_view(const fusion::Fuser& fuser, const Frame& f, const FrameReconstruction& rec) {
+  viz::VizScene s;
+  s.frame_id = f.id;
+  s.image = f.color;
+  s.intrinsics = f.intrinsics;
+  s.masks = rec.instances;
+  for (std::size_t i = 0; i < fuser.objects().size(); ++i) {
+    const fusion::FusedObject& ob = fuser.objects()[i];
+    viz::VizObject v;
+    v.id = static_cast<std::uint16_t>(ob.id);
+    v.class_id = ob.class_id;
+    v.label = (ob.class_name.empty() ? "" : ob.class_name + " ") + "#" + std::to_string(ob.id);
+    for (const auto& p : fuser.points(i)) {
+      ObjectPoint q;
+      q.p = p.p;
+      q.color = p.color;
+      q.instance = v.id;
+      v.kept.push_back(q);
+    }
+    v.centroid = viz::centroid_of(v.kept);
+    s.objects.push_back(std::move(v));
+  }
+  s.lines = viz::camera_path_lines(fuser.trajectory(), SIZE_MAX, f.intrinsics, f.depth.width, f.depth.height);
+  return s;
+}
+
+/// The producer: read -> segment -> VJTR -> BCC-Drop (-> fusion) -> mailbox, never waiting for
+/// the viewer. With --fuse the recording plays forward only (no seeking back).
 void pipeline_loop(io::FrameSource& src, const segment::InstanceSegmenter& seg, const ViewCliOptions& o,
                    viz::LatestMailbox<viz::ViewerFrame>& box, viz::PlaybackControl& ctl, PipelineResult& res) {
+  std::unique_ptr<fusion::Fuser> fuser;
+  if (o.fuse) {
+    fusion::FusionParams fp;
+    fp.track_static_only = o.track != "all";
+    fuser = std::make_unique<fusion::Fuser>(fp);
+  }
   const std::size_t total = src.size().value_or(0);
   const bool live = !src.size().has_value();
   while (!ctl.quit) {
-    if (const long long s = ctl.seek.exchange(-1); s >= 0 && !live)
+    if (const long long s = ctl.seek.exchange(-1); s >= 0 && !live && !fuser)
       src.seek(std::min(static_cast<std::size_t>(s), total ? total - 1 : 0));
     if (ctl.paused && ctl.steps <= 0 && !live) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -48,7 +87,7 @@ void pipeline_loop(io::FrameSource& src, const segment::InstanceSegmenter& seg, 
     const auto t0 = Clock::now();
     std::optional<Frame> f = src.next();
     if (!f) {
-      if (o.loop && !live) {
+      if (o.loop && !live && !fuser) {
         src.seek(0);
         continue;
       }
@@ -63,8 +102,12 @@ void pipeline_loop(io::FrameSource& src, const segment::InstanceSegmenter& seg, 
     const double seg_ms = ms_since(t1);
     const FrameReconstruction rec = reconstruct(*f, instances, o.recon);
     viz::ViewerFrame vf;
-    vf.scene = viz::scene_from_reconstruction(*f, rec);
-    vf.scene.timings_ms = {{"read", read_ms}, {"segment", seg_ms}, {"vjtr", rec.vjtr_ms}, {"bcc_drop", rec.bcc_ms}};
+    const auto t2 = Clock::now();
+    if (fuser) (void)fuser->process(*f, rec);
+    vf.scene = fuser ? fused_view(*fuser, *f, rec) : viz::scene_from_reconstruction(*f, rec);
+    if (fuser) vf.scene.timings_ms.emplace_back("fuse", ms_since(t2));
+    vf.scene.timings_ms.insert(vf.scene.timings_ms.begin(), {{"read", read_ms}, {"segment", seg_ms}, {"vjtr", rec.vjtr_ms},
+                                                             {"bcc_drop", rec.bcc_ms}});
     vf.index = f->index;
     vf.total = total;
     ctl.current = static_cast<long long>(f->index);

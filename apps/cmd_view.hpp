@@ -23,6 +23,8 @@ struct ViewCliOptions {
   bool loop = false;               ///< Replay the recording from the start at its end.
   double depth_scale = 1000.0;
   ReconstructParams recon;
+  bool fuse = false;               ///< --fuse: show the fused models growing in the world frame, with the camera path.
+  std::string track = "static";    ///< --track static|all (with --fuse).
 };
 
 /// Returns the exit code; prints the viewer FPS, the frames processed and the frames dropped.

@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
   vi->add_option("--export-dir", vw.export_dir, "Key E writes per-object PLY here")->capture_default_str();
   vi->add_option("--seconds", vw.seconds, "Close after this long (0 = when closed)")->capture_default_str();
   vi->add_flag("--loop", vw.loop, "Replay the recording from the start at its end");
+  vi->add_flag("--fuse", vw.fuse, "Show the fused models growing in the world frame (first camera), with the camera path");
+  vi->add_option("--track", vw.track, "--fuse: ICP on static surfaces only | all")->capture_default_str()
+      ->check(CLI::IsMember({"static", "all"}));
   vi->add_option("--threads", vw.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
   vi->add_option("--depth-scale", vw.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
 

@@ -73,15 +73,38 @@ double cast(const SdfGrid& grid, const Eigen::Vector3d& o, const Eigen::Vector3d
   const double vs = grid.voxel_size;
   const double unknown_step = 3 * vs / metres_per_z;  // < a truncation band of >= 4 voxels
   const double min_step = 0.5 * vs / metres_per_z;
-  std::optional<float> prev;
+  const float near_band = static_cast<float>(2 * vs);
+  bool has_prev = false;  // the previous sample was observed, with distance prev
+  float prev = 0;
   double z_prev = z0;
   for (double z = z0; z <= z1; ) {
-    const std::optional<float> s = sample(grid, o + z * d, p.min_weight);
+    const Eigen::Vector3d g = o + z * d;
+    // The nearest voxel first: unobserved or well in front of the surface needs no trilinear sample.
+    const int i = static_cast<int>(std::lround(g.x())), j = static_cast<int>(std::lround(g.y())),
+              k = static_cast<int>(std::lround(g.z()));
+    if (i >= 0 && j >= 0 && k >= 0 && i < grid.nx && j < grid.ny && k < grid.nz) {
+      const std::size_t idx = grid.index(i, j, k);
+      if (grid.weight[idx] < p.min_weight) {
+        has_prev = false;
+        z_prev = z;
+        z += unknown_step;
+        continue;
+      }
+      if (grid.sdf[idx] > near_band) {
+        has_prev = true;
+        prev = grid.sdf[idx];
+        z_prev = z;
+        z += std::max(min_step, 0.8 * static_cast<double>(grid.sdf[idx] - 0.5f * near_band) / metres_per_z);
+        continue;
+      }
+    }
+    const std::optional<float> s = sample(grid, g, p.min_weight);
     if (s && *s <= 0) {
-      if (prev && *prev > 0) return z_prev + (z - z_prev) * static_cast<double>(*prev / (*prev - *s));
+      if (has_prev && prev > 0) return z_prev + (z - z_prev) * static_cast<double>(prev / (prev - *s));
       return z;  // entered observed inside space
     }
-    prev = s;
+    has_prev = s.has_value();
+    prev = s.value_or(0.0f);
     z_prev = z;
     z += s ? std::max(min_step, 0.8 * static_cast<double>(*s) / metres_per_z) : unknown_step;
   }
@@ -95,6 +118,7 @@ void ProjectionParams::validate() const {
   if (!(min_weight > 0)) bad("min_weight must be > 0");
   if (!(depth_tolerance > 0)) bad("depth_tolerance must be > 0");
   if (!(min_depth > 0)) bad("min_depth must be > 0");
+  if (stride < 1 || stride > 8) bad("stride must be in 1..8");
 }
 
 ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const Intrinsics& K, int width, int height,
@@ -121,16 +145,21 @@ ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const
     // The ray in grid coordinates: origin + z * dir, z = camera depth.
     const Eigen::Vector3d o = (T_model_cam.translation() - g.origin) / g.voxel_size;
     const BBox b = grid_box(g, T_cam_model, K, width, height, params.min_depth);
-    for (int v = b.v0; v < b.v1; ++v)
-      for (int u = b.u0; u < b.u1; ++u) {
-        const Eigen::Vector3d ray = pixel_ray(K, u, v);
+    const int st = params.stride, half = st / 2;
+    for (int v0 = b.v0 - b.v0 % st; v0 < b.v1; v0 += st)
+      for (int u0 = b.u0 - b.u0 % st; u0 < b.u1; u0 += st) {
+        // One ray through the centre of the stride x stride block fills the block.
+        const Eigen::Vector3d ray = pixel_ray(K, std::min(u0 + half, width - 1), std::min(v0 + half, height - 1));
         const Eigen::Vector3d d = T_model_cam.linear() * ray / g.voxel_size;
         const double z = cast(g, o, d, ray.norm(), params);
         if (z <= 0) continue;
-        float& zb = out.depth.at(u, v);
-        if (zb > 0 && zb <= z) continue;
-        zb = static_cast<float>(z);
-        out.owner.at(u, v) = static_cast<std::uint16_t>(M.object_id);
+        for (int v = v0; v < std::min(v0 + st, height); ++v)
+          for (int u = u0; u < std::min(u0 + st, width); ++u) {
+            float& zb = out.depth.at(u, v);
+            if (zb > 0 && zb <= z) continue;
+            zb = static_cast<float>(z);
+            out.owner.at(u, v) = static_cast<std::uint16_t>(M.object_id);
+          }
       }
   }
   if (frame_depth)

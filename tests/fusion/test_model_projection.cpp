@@ -79,11 +79,15 @@ TEST(ModelProjection, FusedSpheresProjectOntoTheirExactMasksWithOcclusion) {
   ASSERT_GT(hidden, 200u);
   EXPECT_GT(static_cast<double>(hidden_right), 0.95 * static_cast<double>(hidden));
   // Model depth matches the exact depth where both agree on the owner (the silhouette's
-  // grazing rays are the tail).
+  // grazing rays are the tail), with one ray per pixel.
+  ProjectionParams exact;
+  exact.stride = 1;
+  const ProjectedMasks pe = project_models(models_of(fuser), f.intrinsics, 640, 480, T, &f.depth, exact);
+  EXPECT_GT(mask_iou(mask_of(pe.owner, 1), mask_of(truth.instances, 1)), 0.95);
   std::vector<double> dz;
   for (std::size_t i = 0; i < pm.owner.size(); ++i)
-    if (pm.owner.data[i] && pm.owner.data[i] == truth.instances.data[i])
-      dz.push_back(std::abs(static_cast<double>(pm.depth.data[i]) - f.depth.data[i]));
+    if (pe.owner.data[i] && pe.owner.data[i] == truth.instances.data[i])
+      dz.push_back(std::abs(static_cast<double>(pe.depth.data[i]) - f.depth.data[i]));
   std::sort(dz.begin(), dz.end());
   ASSERT_GT(dz.size(), 1000u);
   EXPECT_LT(dz[dz.size() / 2], 0.5e-3);

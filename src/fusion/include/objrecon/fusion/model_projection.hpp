@@ -21,6 +21,9 @@ struct ProjectionParams {
   double depth_tolerance = 0.015;
   double min_depth = 0.05;       ///< Rays start this far in front of the camera, metres (> 0).
   std::size_t min_pixels = 1;    ///< Models covering fewer pixels give no instance.
+  /// One ray per stride x stride pixel block, through its centre, fills the block (1..8); the
+  /// depth check above then trims the blocks at the silhouettes pixel by pixel.
+  int stride = 2;
   void validate() const;         ///< Throws std::invalid_argument naming the bad value.
 };
 
