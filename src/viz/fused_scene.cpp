@@ -136,11 +136,21 @@ VizScene load_fused_run(const std::filesystem::path& dir, std::size_t current, c
 
 OrbitCamera fused_camera(const VizScene& scene, float aspect) {
   OrbitCamera c = camera_for(ViewKind::Orbit, scene, aspect);
-  float r = 0;
-  for (const auto& l : scene.lines) r = std::max({r, (to_world(l.a) - c.target).norm(), (to_world(l.b) - c.target).norm()});
+  if (scene.lines.empty()) return c;
+  // Frame the models (their robust centre, camera_for's target) and the camera path together.
+  Eigen::Vector3f lo = c.target, hi = c.target;
+  for (const auto& l : scene.lines)
+    for (const Eigen::Vector3f& p : {to_world(l.a), to_world(l.b)}) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  c.target = 0.5f * (lo + hi);
+  c.yaw_deg = 60.0f;  // from the side: the path and the models side by side
+  c.pitch_deg = 25.0f;
+  const float r = 0.5f * (hi - lo).norm() + 0.08f;  // + about half an object around the models
   const float half_y = c.fov_y_deg * 3.14159265f / 360.0f;
   const float half = std::min(half_y, std::atan(std::tan(half_y) * aspect));
-  c.distance = std::max(c.distance, 1.1f * r / std::sin(half));
+  c.distance = 1.05f * r / std::sin(half);
   return c;
 }
 
