@@ -42,9 +42,9 @@ std::vector<Eigen::Vector3d> read_fused_points(const std::filesystem::path& path
     std::memcpy(xyz, b.data() + start + i * stride, sizeof xyz);
     pts[i] = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     if (oriented) {
-      float n[3];
-      std::memcpy(n, b.data() + start + i * stride + 15, sizeof n);
-      oriented->push_back({pts[i], Eigen::Vector3d(n[0], n[1], n[2])});
+      float nrm[3];
+      std::memcpy(nrm, b.data() + start + i * stride + 15, sizeof nrm);
+      oriented->push_back({pts[i], Eigen::Vector3d(nrm[0], nrm[1], nrm[2])});
     }
   }
   return pts;

@@ -6,3 +6,4 @@ objrecon_add_test(test_ground_truth SOURCES test_ground_truth.cpp LIBS objrecon:
 objrecon_add_test(test_evaluate SOURCES test_evaluate.cpp LIBS objrecon::eval objrecon::io nlohmann_json::nlohmann_json)
 objrecon_add_test(test_plots SOURCES test_plots.cpp LIBS objrecon::eval)
 objrecon_add_test(test_segmentation SOURCES test_segmentation.cpp LIBS objrecon::eval nlohmann_json::nlohmann_json)
+objrecon_add_test(test_fused_segments SOURCES test_fused_segments.cpp LIBS objrecon::eval)

@@ -17,13 +17,15 @@ struct OrientedPoint {
 };
 
 /// The model points visible from the camera T_cam_world (world -> camera), as ObjectPoints in
-/// that camera with their pixel: points facing away (n . p >= 0 in the camera) are culled, and
-/// a point survives only when it is within `depth_slack` metres of the nearest model point
-/// splatted over the (2 * splat_px + 1)^2 pixels around it (z-buffer).
+/// that camera with their pixel: points facing away, or within max_grazing_deg of edge-on, are
+/// culled (at an object's rim a sub-pixel shift moves the depth of a pixel by centimetres), and
+/// a point survives only when it is within `depth_slack` metres of the z-buffer of the model
+/// points splatted over the (2 * splat_px + 1)^2 pixels around each as small planes (the ray
+/// of each footprint pixel meets the point's tangent plane).
 [[nodiscard]] std::vector<ObjectPoint> visible_model_points(const std::vector<OrientedPoint>& model,
                                                             const Eigen::Isometry3d& T_cam_world, const Intrinsics& K,
                                                             int width, int height, int splat_px = 2,
-                                                            double depth_slack = 0.005);
+                                                            double depth_slack = 0.005, double max_grazing_deg = 20);
 
 /// Eq. (15)-(16) for one fused object in one frame: segment_length_errors over the model's
 /// visible points, with the contour band of the object's ground-truth mask (gt_owner ==
