@@ -80,9 +80,10 @@ double cast(const SdfGrid& grid, const Eigen::Vector3d& o, const Eigen::Vector3d
   for (double z = z0; z <= z1; ) {
     const Eigen::Vector3d g = o + z * d;
     // The nearest voxel first: unobserved or well in front of the surface needs no trilinear sample.
-    const int i = static_cast<int>(std::lround(g.x())), j = static_cast<int>(std::lround(g.y())),
-              k = static_cast<int>(std::lround(g.z()));
-    if (i >= 0 && j >= 0 && k >= 0 && i < grid.nx && j < grid.ny && k < grid.nz) {
+    const bool in = g.x() > -0.5 && g.y() > -0.5 && g.z() > -0.5;  // then truncation rounds
+    const int i = in ? static_cast<int>(g.x() + 0.5) : -1, j = in ? static_cast<int>(g.y() + 0.5) : -1,
+              k = in ? static_cast<int>(g.z() + 0.5) : -1;
+    if (in && i < grid.nx && j < grid.ny && k < grid.nz) {
       const std::size_t idx = grid.index(i, j, k);
       if (grid.weight[idx] < p.min_weight) {
         has_prev = false;
