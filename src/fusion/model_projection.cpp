@@ -120,6 +120,8 @@ void ProjectionParams::validate() const {
   if (!(depth_tolerance > 0)) bad("depth_tolerance must be > 0");
   if (!(min_depth > 0)) bad("min_depth must be > 0");
   if (stride < 1 || stride > 8) bad("stride must be in 1..8");
+  if (grow_px < 0) bad("grow_px must be >= 0");
+  if (!(grow_tolerance > 0)) bad("grow_tolerance must be > 0");
 }
 
 ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const Intrinsics& K, int width, int height,
@@ -163,7 +165,27 @@ ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const
           }
       }
   }
-  if (frame_depth)
+  if (frame_depth) {
+    // The models lack the few pixels next to each contour that VJTR drops: grow every model's
+    // pixels into free neighbours whose measured depth continues its surface.
+    for (int pass = 0; pass < params.grow_px; ++pass) {
+      const LabelImage owner = out.owner;
+      const DepthImage depth = out.depth;
+      for (int v = 0; v < height; ++v)
+        for (int u = 0; u < width; ++u) {
+          if (owner.at(u, v)) continue;
+          const float zm = frame_depth->at(u, v);
+          if (!(zm > 0)) continue;
+          for (int k = 0; k < 8; ++k) {
+            static constexpr int du[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dv[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+            const int x = u + du[k], y = v + dv[k];
+            if (!owner.inside(x, y) || !owner.at(x, y) || std::abs(zm - depth.at(x, y)) > params.grow_tolerance) continue;
+            out.owner.at(u, v) = owner.at(x, y);
+            out.depth.at(u, v) = zm;
+            break;
+          }
+        }
+    }
     for (std::size_t i = 0; i < out.owner.size(); ++i) {
       const float zm = frame_depth->data[i];
       if (out.owner.data[i] && zm > 0 && std::abs(zm - out.depth.data[i]) > params.depth_tolerance) {
@@ -171,6 +193,7 @@ ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const
         out.depth.data[i] = 0;
       }
     }
+  }
   // One instance per model, in input order.
   std::vector<long> index_of(65536, -1);
   for (std::size_t m = 0; m < models.size(); ++m) {

@@ -84,13 +84,13 @@ TEST(FusionRun, SegmentEveryFiveCarriesMasksAndFusesAsWellAsEveryFrame) {
   Carried c;
   const auto carried = fused_run(so, tmp / "n5", 5, 11, &c);
 
-  // Frames 1-4 and 6-9 are carried; every visible object gets a mask, of IoU >= 0.82 on average
-  // (0.85 measured) and >= 0.7 at worst (0.75) (a carried mask holds only the surface the model has seen so far).
+  // Frames 1-4 and 6-9 are carried; every visible object gets a mask, of IoU >= 0.85 on average
+  // (0.89 measured) and >= 0.7 at worst (0.77) (a carried mask holds only the surface the model has seen so far).
   EXPECT_EQ(c.frames, 8u);
   EXPECT_GE(c.masks, 8u * 3);
   EXPECT_EQ(c.missed, 0u);
   EXPECT_GE(c.worst_iou, 0.7);
-  EXPECT_GE(c.iou_sum / static_cast<double>(c.masks), 0.82);
+  EXPECT_GE(c.iou_sum / static_cast<double>(c.masks), 0.85);
   std::printf("carried masks: %zu, IoU mean %.3f, worst %.3f\n", c.masks, c.iou_sum / static_cast<double>(c.masks),
               c.worst_iou);
   for (int i = 0; i < 11; ++i) {
@@ -102,8 +102,8 @@ TEST(FusionRun, SegmentEveryFiveCarriesMasksAndFusesAsWellAsEveryFrame) {
   }
   EXPECT_FALSE(nlohmann::json::parse(io::read_file_bytes(tmp / "n1" / "000001.json")).contains("masks"));
 
-  // The fused models: one id per object and no switch, accuracy within 0.1 mm (0.02 measured)
-  // and completeness within 13 points (4-11 measured) of segmenting every frame: the surface
+  // The fused models: one id per object and no switch, accuracy within 0.1 mm (0.04 measured)
+  // and completeness within 13 points (3-10 measured) of segmenting every frame: the surface
   // first seen in a carried frame is not in its mask, so it waits for the next segmented one.
   EXPECT_LT(carried.ate_rmse_m, 2e-3);
   ASSERT_EQ(carried.objects.size(), every.objects.size());

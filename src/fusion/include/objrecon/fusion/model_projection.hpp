@@ -24,6 +24,11 @@ struct ProjectionParams {
   /// One ray per stride x stride pixel block, through its centre, fills the block (1..8); the
   /// depth check above then trims the blocks at the silhouettes pixel by pixel.
   int stride = 2;
+  /// With a frame depth, every model's pixels grow this many pixels (8-neighbours) into free
+  /// pixels whose measured depth is within grow_tolerance of the neighbour's (>= 0): the
+  /// models lack the band next to each contour that VJTR drops from the fused points.
+  int grow_px = 2;
+  double grow_tolerance = 0.004;  ///< Metres (> 0).
   void validate() const;         ///< Throws std::invalid_argument naming the bad value.
 };
 
@@ -57,7 +62,8 @@ struct ProjectedMasks {
 /// (camera -> world): a pixel's ray hits a model at its first + to - zero crossing of the fused
 /// distance (trilinear, all 8 voxels observed), or where it enters observed negative space. The
 /// nearest hit over the models owns the pixel. `frame_depth` (may be null; else the same size)
-/// removes pixels where the measured depth disagrees (ProjectionParams::depth_tolerance).
+/// grows the masks along the measured surface (grow_px) and removes pixels where the measured
+/// depth disagrees (depth_tolerance).
 /// Throws std::invalid_argument for a null grid, a non-positive object id or a bad size.
 [[nodiscard]] ProjectedMasks project_models(const std::vector<ProjectableModel>& models, const Intrinsics& K,
                                             int width, int height, const Eigen::Isometry3d& T_world_cam,
