@@ -85,7 +85,8 @@ TEST(FusionRun, SegmentEveryFiveCarriesMasksAndFusesAsWellAsEveryFrame) {
   const auto carried = fused_run(so, tmp / "n5", 5, 11, &c);
 
   // Frames 1-4 and 6-9 are carried; every visible object gets a mask, of IoU >= 0.85 on average
-  // (0.89 measured) and >= 0.7 at worst (0.77) (a carried mask holds only the surface the model has seen so far).
+  // (0.89 measured) and >= 0.7 at worst (0.77): a carried mask holds only the surface the
+  // model has seen so far.
   EXPECT_EQ(c.frames, 8u);
   EXPECT_GE(c.masks, 8u * 3);
   EXPECT_EQ(c.missed, 0u);
