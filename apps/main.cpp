@@ -89,6 +89,8 @@ int main(int argc, char** argv) {
   rn->add_option("--bits", rd.bits, "Colour bits per channel in the PNG (5 = small docs images)")->capture_default_str();
   rn->add_option("--format", rd.format, "auto|ycbv|tum|folder")->capture_default_str();
   rn->add_option("--depth-scale", rd.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
+  rn->add_option("--fused", rd.fused, "Output folder of `objrecon run --fuse`: the fused models and the camera path "
+                                     "(to --frame, else the whole run) in the world frame");
 
   app::ViewCliOptions vw;
   auto* vi = app.add_subcommand("view", "Interactive viewer; the pipeline runs beside it");
@@ -104,6 +106,9 @@ int main(int argc, char** argv) {
   vi->add_option("--export-dir", vw.export_dir, "Key E writes per-object PLY here")->capture_default_str();
   vi->add_option("--seconds", vw.seconds, "Close after this long (0 = when closed)")->capture_default_str();
   vi->add_flag("--loop", vw.loop, "Replay the recording from the start at its end");
+  vi->add_flag("--fuse", vw.fuse, "Show the fused models growing in the world frame (first camera), with the camera path");
+  vi->add_option("--track", vw.track, "--fuse: ICP on static surfaces only | all")->capture_default_str()
+      ->check(CLI::IsMember({"static", "all"}));
   vi->add_option("--threads", vw.recon.threads, "Worker threads for the per-object stages")->capture_default_str();
   vi->add_option("--depth-scale", vw.depth_scale, "Plain folder: depth value / scale = metres")->capture_default_str();
 
@@ -155,7 +160,10 @@ int main(int argc, char** argv) {
   if (e->parsed()) return app::run_eval_command(ev);
   if (sy->parsed()) return app::run_synth_command(syn);
   if (g->parsed()) return app::run_gt_depth_command(gd);
-  if (rn->parsed()) return app::run_render_command(rd);
+  if (rn->parsed()) {
+    rd.frame_given = rn->count("--frame") > 0;
+    return app::run_render_command(rd);
+  }
   if (vi->parsed()) return app::run_view_command(vw);
   if (re->parsed()) return app::run_record_command(rc);
   return 1;
