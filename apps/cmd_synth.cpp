@@ -17,6 +17,8 @@ int run_synth_command(const SynthCliOptions& options) {
     p.scene.frames = options.frames;
     p.scene.seed = options.seed;
     p.scene.motion = synth::parse_motion(options.motion);
+    p.scene.slide_m = options.slide;
+    p.scene.slide_start = options.slide_start;
     p.scene.models_dir = options.models;
     p.sensor.kind = synth::parse_sensor(options.sensor);
     p.threads = options.threads;

@@ -14,6 +14,8 @@ struct SynthCliOptions {
   std::uint64_t seed = 1;
   std::string sensor = "kinect2";  ///< kinect2|xtion|ideal.
   std::string motion = "static";   ///< static|orbit.
+  double slide = 0;                ///< Tabletop: one object slides this far, metres (0 = none).
+  int slide_start = 0;             ///< First frame that has moved.
   std::string models;             ///< YCB models folder; empty = built-in shapes.
   int threads = 1;                ///< Frames rendered at once.
   std::string layout = "tabletop";  ///< tabletop|ycb-train|office.

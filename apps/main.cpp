@@ -126,6 +126,9 @@ int main(int argc, char** argv) {
   sy->add_option("--seed", syn.seed, "Seed (same seed = same bytes)")->capture_default_str();
   sy->add_option("--sensor", syn.sensor, "kinect2|xtion|ideal")->capture_default_str();
   sy->add_option("--motion", syn.motion, "static|orbit")->capture_default_str();
+  sy->add_option("--slide", syn.slide, "Tabletop: one object slides this far along the table, metres (its true pose per frame is in meta.mat)")
+      ->capture_default_str();
+  sy->add_option("--slide-start", syn.slide_start, "Tabletop: first frame in which the sliding object has moved")->capture_default_str();
   sy->add_option("--models", syn.models, "YCB models folder instead of the built-in shapes");
   sy->add_option("--threads", syn.threads, "Frames rendered at once")->capture_default_str();
   sy->add_option("--layout", syn.layout, "tabletop (one scene, a camera path) | ycb-train (a new scene of textured YCB models per frame) | office (a room: desk, shelf, chair, objects on all of them; one room per seed)")

@@ -62,25 +62,38 @@ std::vector<Eigen::Isometry3d> read_trajectory(const std::filesystem::path& path
   return out;
 }
 
-/// Ground-truth camera -> world (world = first camera) from the static objects: P_0 * P_t^-1,
-/// averaged over the objects seen in both frames (translations and quaternions).
+/// Ground-truth camera -> world (world = first camera) from the static objects: P_0 * P_t^-1
+/// per object seen in both frames; the objects whose estimates agree with the most others
+/// (within 1 cm and 3 degrees) are averaged (translations and quaternions), so that an object
+/// that moved does not bend the camera.
 Eigen::Isometry3d gt_camera(const std::vector<ObjectPose>& first, const std::vector<ObjectPose>& now) {
+  std::vector<Eigen::Isometry3d> cand;
+  for (const auto& a : first)
+    for (const auto& b : now)
+      if (a.class_id == b.class_id) cand.push_back(a.T_cam_obj * b.T_cam_obj.inverse());
+  if (cand.empty()) throw std::invalid_argument("evaluate_fused: a frame shares no object pose with the first frame");
+  auto agree = [](const Eigen::Isometry3d& x, const Eigen::Isometry3d& y) {
+    return (x.translation() - y.translation()).norm() <= 0.01 &&
+           Eigen::AngleAxisd(x.linear().transpose() * y.linear()).angle() <= 3 * M_PI / 180;
+  };
+  std::size_t best = 0, best_n = 0;
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    std::size_t n = 0;
+    for (const auto& c : cand) n += agree(cand[i], c);
+    if (n > best_n) best = i, best_n = n;
+  }
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   Eigen::Vector4d q = Eigen::Vector4d::Zero();
+  const Eigen::Quaterniond ref(cand[best].linear());
   int n = 0;
-  Eigen::Quaterniond ref;
-  for (const auto& a : first)
-    for (const auto& b : now) {
-      if (a.class_id != b.class_id) continue;
-      const Eigen::Isometry3d T = a.T_cam_obj * b.T_cam_obj.inverse();
-      Eigen::Quaterniond qt(T.linear());
-      if (n == 0) ref = qt;
-      if (qt.coeffs().dot(ref.coeffs()) < 0) qt.coeffs() *= -1;
-      q += qt.coeffs();
-      t += T.translation();
-      ++n;
-    }
-  if (n == 0) throw std::invalid_argument("evaluate_fused: a frame shares no object pose with the first frame");
+  for (const auto& c : cand) {
+    if (!agree(cand[best], c)) continue;
+    Eigen::Quaterniond qt(c.linear());
+    if (qt.coeffs().dot(ref.coeffs()) < 0) qt.coeffs() *= -1;
+    q += qt.coeffs();
+    t += c.translation();
+    ++n;
+  }
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   Eigen::Quaterniond qm;
   qm.coeffs() = q / n;
@@ -122,8 +135,12 @@ class RadiusGrid {
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
+constexpr double kMovedM = 0.005, kMovedRad = 2 * M_PI / 180;  // a true pose this far off has moved
+
 struct GtAcc {
+  std::map<std::size_t, Eigen::Isometry3d> T_world_obj;  ///< Its true pose per frame (world = first camera).
   std::vector<int> cover;  ///< Covering id per frame where the object is labelled (0 = none).
+  std::vector<int> cover_live;  ///< The same with the ids as written in each frame (before later merges).
   std::unordered_map<std::uint64_t, Eigen::Vector3d> seen;  ///< World points, one per 1 mm cell.
 };
 
@@ -148,6 +165,11 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     throw io::IoError((dir / "objects.json").string() + ": not the objects.json of run --fuse");
   const std::vector<Eigen::Isometry3d> traj = read_trajectory(dir / "trajectory.txt");
 
+  // Models merged into another: their id -> the surviving id (identity counts the final IDs).
+  std::map<int, int> merged_into;
+  for (const auto& o : objects_json["objects"])
+    if (o.contains("merged"))
+      for (const auto& m : o["merged"]) merged_into[m.value("id", 0)] = o.value("id", 0);
   FusedEvalReport rep;
   rep.scene = scene.path.string();
   rep.recon = dir.string();
@@ -169,14 +191,20 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
                     T_gt.translation().y(), T_gt.translation().z(), q.x(), q.y(), q.z(), q.w());
       rep.gt_trajectory_tum += line;
     }
+    for (const auto& p : f->gt_poses) acc[p.class_id].T_world_obj[t] = T_gt * p.T_cam_obj;
     est.push_back(traj[t].translation());
     gt.push_back(T_gt.translation());
     // Identity: instance image + FID.json object ids.
     const LabelImage inst = io::read_label_png16(dir / (f->id + "-instances.png"));
     const json fj = json::parse(io::read_file_bytes(dir / (f->id + ".json")), nullptr, false);
     if (fj.is_discarded() || !fj.contains("instances")) throw io::IoError((dir / (f->id + ".json")).string() + ": malformed");
-    std::map<int, int> obj_of;
-    for (const auto& i : fj["instances"]) obj_of[i.value("id", 0)] = i.value("object_id", 0);
+    std::map<int, int> obj_of, live_of;  // instance -> final id / id written in that frame
+    for (const auto& i : fj["instances"]) {
+      const int id = i.value("object_id", 0);
+      const auto m = merged_into.find(id);
+      obj_of[i.value("id", 0)] = m == merged_into.end() ? id : m->second;
+      live_of[i.value("id", 0)] = id;
+    }
     const LabelImage& label = *f->gt_label;
     if (!inst.same_size(label)) throw io::IoError((dir / (f->id + "-instances.png")).string() + ": size differs from the label image");
     std::vector<RenderObject> ro;
@@ -192,7 +220,7 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     rp.width = label.width;
     rp.height = label.height;
     const RenderResult r = render(ro, f->intrinsics, rp);
-    std::map<int, std::map<int, std::size_t>> votes;  // class -> object id -> pixels
+    std::map<int, std::map<int, std::size_t>> votes, votes_live;  // class -> object id -> pixels
     std::map<int, std::size_t> area;
     for (int v = 0; v < label.height; ++v)
       for (int u = 0; u < label.width; ++u) {
@@ -200,18 +228,31 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
         if (c == 0) continue;
         ++area[c];
         const auto it = obj_of.find(inst.at(u, v));
-        if (inst.at(u, v) != 0 && it != obj_of.end() && it->second > 0) ++votes[c][it->second];
+        if (inst.at(u, v) != 0 && it != obj_of.end() && it->second > 0) {
+          ++votes[c][it->second];
+          ++votes_live[c][live_of[inst.at(u, v)]];
+        }
         if (u % params.pixel_stride || v % params.pixel_stride || r.owner.at(u, v) != c) continue;
-        const Eigen::Vector3d w = T_gt * backproject(f->intrinsics, u, v, r.depth.at(u, v));
+        Eigen::Vector3d w = T_gt * backproject(f->intrinsics, u, v, r.depth.at(u, v));
+        // An object that has moved: its surface is compared where it stood when first seen.
+        const auto& W = acc[c].T_world_obj;
+        if (!W.empty() && W.count(t)) {
+          const Eigen::Isometry3d back = W.begin()->second * W.at(t).inverse();
+          if (back.translation().norm() > kMovedM || Eigen::AngleAxisd(back.linear()).angle() > kMovedRad) w = back * w;
+        }
         const auto k = [&](double x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x * 1000)) + (1 << 20)) & 0x1FFFFF; };
         acc[c].seen.emplace((k(w.x()) << 42) | (k(w.y()) << 21) | k(w.z()), w);
       }
     for (const auto& [c, n] : area) {
-      int best = 0;
-      std::size_t bn = 0;
-      for (const auto& [id, cnt] : votes[c])
-        if (cnt > bn) best = id, bn = cnt;
-      acc[c].cover.push_back(static_cast<double>(bn) >= params.min_cover * static_cast<double>(n) ? best : 0);
+      auto covering = [&](const std::map<int, std::size_t>& vs) {
+        int best = 0;
+        std::size_t bn = 0;
+        for (const auto& [id, cnt] : vs)
+          if (cnt > bn) best = id, bn = cnt;
+        return static_cast<double>(bn) >= params.min_cover * static_cast<double>(n) ? best : 0;
+      };
+      acc[c].cover.push_back(covering(votes[c]));
+      acc[c].cover_live.push_back(covering(votes_live[c]));
     }
     ++t;
   }
@@ -234,6 +275,7 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
   }
   std::size_t with_model = 0;
   for (auto& [c, a] : acc) {
+    if (a.cover.empty()) continue;  // posed but never labelled
     FusedObjectEval o;
     o.class_id = c;
     o.class_name = static_cast<std::size_t>(c) < names.size() ? names[static_cast<std::size_t>(c)] : "";
@@ -249,16 +291,23 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
     }
     for (const auto& [id, n] : count)
       if (o.fused_id == 0 || n > count[o.fused_id]) o.fused_id = id;
+    std::set<int> live;
+    prev = 0;
+    for (int id : a.cover_live) {
+      if (id == 0) continue;
+      live.insert(id);
+      if (prev != 0 && id != prev) ++o.switches_live;
+      prev = id;
+    }
+    o.ids_live = live.size();
     if (o.fused_id > 0) {
       const auto pts = read_fused_points(dir / "objects" / (std::to_string(o.fused_id) + ".ply"));
       o.points = pts.size();
-      const ObjectPose* p0 = nullptr;
-      for (const auto& p : first_poses)
-        if (p.class_id == c) p0 = &p;
-      if (p0 && !pts.empty() && meshes.count(c)) {
+      if (!a.T_world_obj.empty() && !pts.empty() && meshes.count(c)) {
+        const Eigen::Isometry3d W0 = a.T_world_obj.begin()->second;  // where it stood when first seen
         MeshDistanceParams mp;
         mp.threads = params.threads;
-        const MeshDistance md(meshes[c], p0->T_cam_obj, mp);
+        const MeshDistance md(meshes[c], W0, mp);
         std::vector<double> d = md.distances(pts);
         for (double x : d) o.mean_mm += 1000 * x / static_cast<double>(d.size());
         std::sort(d.begin(), d.end());
@@ -267,6 +316,33 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
         std::size_t near = 0;
         for (const auto& [k, w] : a.seen) near += grid.any_within(w);
         o.completeness = a.seen.empty() ? 0 : static_cast<double>(near) / static_cast<double>(a.seen.size());
+        // Pose track (objects.json poses, object -> world) against the true motion since first seen.
+        for (const auto& [fr, Wt] : a.T_world_obj) {
+          const Eigen::Isometry3d G = Wt * W0.inverse();
+          o.moved = o.moved || G.translation().norm() > kMovedM || Eigen::AngleAxisd(G.linear()).angle() > kMovedRad;
+        }
+        for (const auto& jo : objects_json["objects"]) {
+          if (jo.value("id", 0) != o.fused_id) continue;
+          o.fused_moving = jo.value("moving", false);
+          if (!jo.contains("poses")) break;
+          Eigen::Vector3d m = Eigen::Vector3d::Zero();
+          for (const auto& v : meshes[c].vertices) m += v.cast<double>() / static_cast<double>(meshes[c].vertices.size());
+          m = W0 * m;
+          for (const auto& jp : jo["poses"]) {
+            const std::size_t fr = jp.value("frame", std::size_t{0});
+            const auto T = jp.at("T").get<std::vector<double>>();
+            if (T.size() != 7 || !a.T_world_obj.count(fr)) continue;
+            Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+            E.linear() = Eigen::Quaterniond(T[6], T[3], T[4], T[5]).normalized().toRotationMatrix();
+            E.translation() = Eigen::Vector3d(T[0], T[1], T[2]);
+            const double e = 1000 * (E * m - a.T_world_obj.at(fr) * W0.inverse() * m).norm();
+            o.track_mean_mm += e;
+            o.track_max_mm = std::max(o.track_max_mm, e);
+            ++o.track_frames;
+          }
+          if (o.track_frames) o.track_mean_mm /= static_cast<double>(o.track_frames);
+          break;
+        }
         rep.mean_mm += o.mean_mm;
         rep.p95_mm += o.p95_mm;
         rep.completeness += o.completeness;
@@ -291,18 +367,25 @@ std::string FusedEvalReport::to_markdown() const {
   s << b;
   std::snprintf(b, sizeof b, "ATE (Horn-aligned RMSE of camera positions): %.2f mm (max %.2f mm)\n\n", 1000 * ate_rmse_m,
                 1000 * ate_max_m);
-  s << b << "| object | fused id | ids | switches | frames covered / labelled | points | accuracy mean / p95 (mm) | completeness (%) |\n"
-    << "|---|---:|---|---:|---:|---:|---:|---:|\n";
+  s << b << "| object | fused id | ids | switches | live ids / switches | frames covered / labelled | points | accuracy mean / p95 (mm) | completeness (%) |\n"
+    << "|---|---:|---|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& o : objects) {
     std::string ids;
     for (int i : o.ids) ids += (ids.empty() ? "" : ",") + std::to_string(i);
-    std::snprintf(b, sizeof b, "| %s | %d | %s | %zu | %zu / %zu | %zu | %.2f / %.2f | %.1f |\n", o.class_name.c_str(),
-                  o.fused_id, ids.c_str(), o.switches, o.frames_covered, o.frames_seen, o.points, o.mean_mm, o.p95_mm,
+    std::snprintf(b, sizeof b, "| %s | %d | %s | %zu | %zu / %zu | %zu / %zu | %zu | %.2f / %.2f | %.1f |\n", o.class_name.c_str(),
+                  o.fused_id, ids.c_str(), o.switches, o.ids_live, o.switches_live, o.frames_covered, o.frames_seen, o.points, o.mean_mm, o.p95_mm,
                   100 * o.completeness);
     s << b;
   }
-  std::snprintf(b, sizeof b, "| **mean** | | | | | | %.2f / %.2f | %.1f |\n", mean_mm, p95_mm, 100 * completeness);
+  std::snprintf(b, sizeof b, "| **mean** | | | | | | | %.2f / %.2f | %.1f |\n", mean_mm, p95_mm, 100 * completeness);
   s << b;
+  for (const auto& o : objects) {
+    if (!o.moved && !o.fused_moving) continue;
+    std::snprintf(b, sizeof b, "\n%s: %s, fused id %d %s; pose track error %.2f mm mean, %.2f mm max over %zu frames\n",
+                  o.class_name.c_str(), o.moved ? "moved" : "static", o.fused_id,
+                  o.fused_moving ? "marked moving" : "not marked moving", o.track_mean_mm, o.track_max_mm, o.track_frames);
+    s << b;
+  }
   return s.str();
 }
 
@@ -310,9 +393,10 @@ std::string FusedEvalReport::to_json() const {
   json objs = json::array();
   for (const auto& o : objects)
     objs.push_back({{"class_id", o.class_id}, {"class_name", o.class_name}, {"fused_id", o.fused_id}, {"ids", o.ids},
-                    {"switches", o.switches}, {"frames_covered", o.frames_covered}, {"frames_labelled", o.frames_seen},
+                    {"switches", o.switches}, {"ids_live", o.ids_live}, {"switches_live", o.switches_live}, {"frames_covered", o.frames_covered}, {"frames_labelled", o.frames_seen},
                     {"points", o.points}, {"accuracy_mean_mm", o.mean_mm}, {"accuracy_p95_mm", o.p95_mm},
-                    {"completeness", o.completeness}});
+                    {"completeness", o.completeness}, {"moved", o.moved}, {"fused_moving", o.fused_moving},
+                    {"track_frames", o.track_frames}, {"track_mean_mm", o.track_mean_mm}, {"track_max_mm", o.track_max_mm}});
   json j{{"scene", scene}, {"recon", recon}, {"frames", frames}, {"fused_objects", fused_objects},
          {"ate_rmse_m", ate_rmse_m}, {"ate_max_m", ate_max_m}, {"objects", objs},
          {"mean", {{"accuracy_mean_mm", mean_mm}, {"accuracy_p95_mm", p95_mm}, {"completeness", completeness}}}};

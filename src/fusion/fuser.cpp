@@ -4,14 +4,11 @@
 #include <stdexcept>
 
 namespace objrecon::fusion {
-namespace {
 
-std::uint64_t cell_key(const Eigen::Vector3f& p, double spacing) {
+std::uint64_t detail::cell_key(const Eigen::Vector3f& p, double spacing) {
   auto c = [&](float x) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(x / spacing)) + (1 << 20)) & 0x1FFFFF; };
   return (c(p.x()) << 42) | (c(p.y()) << 21) | c(p.z());
 }
-
-}  // namespace
 
 void FusionParams::validate() const {
   tsdf.validate();
@@ -22,6 +19,9 @@ void FusionParams::validate() const {
   if (!(keyframe_min_fraction >= 0 && keyframe_min_fraction <= 1))
     throw std::invalid_argument("FusionParams: keyframe_min_fraction must be in [0, 1]");
   if (!(min_weight > 0)) throw std::invalid_argument("FusionParams: min_weight must be > 0");
+  motion.validate();
+  if (!(merge_min_overlap > 0 && merge_min_overlap <= 1)) throw std::invalid_argument("FusionParams: merge_min_overlap must be in (0, 1]");
+  if (!(merge_radius > 0)) throw std::invalid_argument("FusionParams: merge_radius must be > 0");
 }
 
 Fuser::Fuser(const FusionParams& params) : params_(params) { params_.validate(); }
@@ -78,34 +78,87 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
       if (s.label == l && l != 0) ++s.pixels;
   std::vector<ModelSummary> models;
   models.reserve(objects_.size());
-  for (const auto& m : objects_) models.push_back({m.class_id, m.centroid, &m.samples});
-  const std::vector<int> match = associate(models, inst, rec.instances, frame.depth, frame.intrinsics, out.T_world_cam,
-                                           params_.association);
+  for (const auto& m : objects_) models.push_back({m.class_id, m.world_centroid(), &m.samples, m.T_world_obj});
+  const Association as = associate_instances(models, inst, rec.instances, frame.depth, frame.intrinsics,
+                                             out.T_world_cam, params_.association);
+  // Every instance's object (new ones appended); the pieces of a split object share one.
+  std::vector<std::size_t> target(inst.size());
+  const std::size_t existing = objects_.size();
   for (std::size_t s = 0; s < inst.size(); ++s) {
+    if (as.match[s] >= 0) {
+      target[s] = static_cast<std::size_t>(as.match[s]);
+      continue;
+    }
     const ObjectReconstruction& o = rec.objects[which[s]];
-    if (match[s] < 0) {
-      FusedObject obj{static_cast<int>(objects_.size()) + 1, o.class_id, o.class_name, frame.index, frame.index, 0,
-                      TsdfVolume(params_.tsdf), {}, {}, Eigen::Vector3d::Zero()};
-      objects_.push_back(std::move(obj));
+    FusedObject obj;
+    obj.id = next_id_++;
+    obj.class_id = o.class_id;
+    obj.class_name = o.class_name;
+    obj.first_frame = obj.last_frame = frame.index;
+    obj.volume = TsdfVolume(params_.tsdf);
+    target[s] = objects_.size();
+    objects_.push_back(std::move(obj));
+  }
+  std::vector<ObjectPoint> joined;
+  for (std::size_t t = 0; t < objects_.size(); ++t) {
+    std::vector<std::size_t> mine;
+    for (std::size_t s = 0; s < inst.size(); ++s)
+      if (target[s] == t) mine.push_back(s);
+    if (mine.empty()) continue;
+    const std::vector<ObjectPoint>* pts = &rec.objects[which[mine[0]]].points;
+    if (mine.size() > 1) {
+      joined.clear();
+      for (std::size_t s : mine) joined.insert(joined.end(), rec.objects[which[s]].points.begin(), rec.objects[which[s]].points.end());
+      pts = &joined;
     }
-    FusedObject& obj = match[s] < 0 ? objects_.back() : objects_[static_cast<std::size_t>(match[s])];
-    if (obj.class_id == 0 && o.class_id != 0) {
-      obj.class_id = o.class_id;
-      obj.class_name = o.class_name;
+    FusedObject& obj = objects_[t];
+    if (t < existing && params_.track_objects) track_object(obj, *pts, out.T_world_cam);
+    for (std::size_t s : mine) {
+      const ObjectReconstruction& o = rec.objects[which[s]];
+      if (obj.class_id == 0 && o.class_id != 0) {
+        obj.class_id = o.class_id;
+        obj.class_name = o.class_name;
+      }
+      out.object_ids[which[s]] = obj.id;
     }
-    obj.volume.integrate(o.points, frame.intrinsics, out.T_world_cam);
+    const Eigen::Isometry3d T_obj_cam = obj.T_world_obj.inverse() * out.T_world_cam;
+    obj.volume.integrate(*pts, frame.intrinsics, T_obj_cam);
     obj.last_frame = frame.index;
     ++obj.frames_seen;
-    for (const auto& p : o.points) {
-      const Eigen::Vector3f w = (out.T_world_cam * p.p.cast<double>()).cast<float>();
-      if (obj.sample_cells.emplace(cell_key(w, params_.sample_spacing), obj.samples.size()).second) obj.samples.push_back(w);
+    obj.poses.push_back({frame.index, obj.T_world_obj});
+    for (const auto& p : *pts) {
+      const Eigen::Vector3f w = (T_obj_cam * p.p.cast<double>()).cast<float>();
+      if (obj.sample_cells.emplace(detail::cell_key(w, params_.sample_spacing), obj.samples.size()).second) obj.samples.push_back(w);
     }
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (const auto& p : obj.samples) c += p.cast<double>();
     obj.centroid = c / static_cast<double>(obj.samples.size());
-    out.object_ids[which[s]] = obj.id;
+  }
+  if (params_.merge_models) {
+    note_evidence(as, target);
+    merge_models(frame.index, out);
   }
   return out;
+}
+
+void Fuser::track_object(FusedObject& obj, const std::vector<ObjectPoint>& points, const Eigen::Isometry3d& T_world_cam) {
+  // Prediction: constant velocity once moving, else the current pose.
+  Eigen::Isometry3d pred = obj.T_world_obj;
+  const std::size_t n = obj.poses.size();
+  if (obj.moving && n >= 2) pred = obj.poses[n - 1].T_world_obj * obj.poses[n - 2].T_world_obj.inverse() * obj.T_world_obj;
+  const ObjectMotionResult r = align_to_model(points, obj.volume.grid(), params_.tsdf.truncation, obj.samples,
+                                              pred.inverse() * T_world_cam, 1e-3f, params_.motion);
+  if (!r.ok) return;
+  const Eigen::Isometry3d T_new = T_world_cam * r.T_obj_cam.inverse();
+  if (!obj.moving) {
+    // Motion of the centroid and rotation against the current (static) pose.
+    const Eigen::Isometry3d D = T_new * obj.T_world_obj.inverse();
+    const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
+    const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
+    if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) return;
+    obj.moving = true;
+  }
+  obj.T_world_obj = T_new;
 }
 
 std::vector<FusedPoint> Fuser::points(std::size_t i) const {

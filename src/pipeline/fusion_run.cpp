@@ -126,6 +126,7 @@ void FusionRun::on_frame(const Frame& frame, FrameReconstruction& rec) {
   const fusion::FrameFusion r = fuser_.process(frame, rec, known_pose(frame));
   for (std::size_t i = 0; i < rec.objects.size(); ++i) rec.objects[i].object_id = r.object_ids[i];
   stamps_.push_back(frame_stamp(frame));
+  stamp_of_[frame.index] = stamps_.back();
 }
 
 void FusionRun::attach(RunOptions& options) {
@@ -153,7 +154,26 @@ void FusionRun::write(const std::filesystem::path& dir) const {
                     {"last_frame", o.last_frame},
                     {"frames_seen", o.frames_seen},
                     {"points", pts.size()},
-                    {"mesh_faces", mesh.faces.size()}});
+                    {"mesh_faces", mesh.faces.size()},
+                    {"moving", o.moving}});
+    if (!o.merged.empty()) {
+      nlohmann::json m = nlohmann::json::array();
+      for (const auto& [id, frame] : o.merged) m.push_back({{"id", id}, {"frame", frame}});
+      objs.back()["merged"] = m;  // models merged into this one (ids used in earlier FID.json)
+    }
+    if (o.moving) {
+      // Object -> world per frame it was fused in; its points and mesh are in the object frame.
+      nlohmann::json poses = nlohmann::json::array();
+      for (const auto& p : o.poses) {
+        const Eigen::Quaterniond q(p.T_world_obj.linear());
+        const Eigen::Vector3d t = p.T_world_obj.translation();
+        const auto st = stamp_of_.find(p.frame);
+        poses.push_back({{"frame", p.frame},
+                         {"stamp", st == stamp_of_.end() ? static_cast<double>(p.frame) : st->second},
+                         {"T", {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}}});
+      }
+      objs.back()["poses"] = poses;
+    }
   }
   std::string traj = "# camera -> world (world = first frame's camera): stamp tx ty tz qx qy qz qw\n";
   for (std::size_t i = 0; i < fuser_.trajectory().size(); ++i) traj += tum_line(stamps_[i], fuser_.trajectory()[i]);

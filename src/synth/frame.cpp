@@ -78,7 +78,9 @@ std::vector<RenderObject> camera_objects(const Scene& scene, std::size_t index) 
   if (scene.objects.size() > 65535) throw std::invalid_argument("camera_objects: too many objects");
   std::vector<RenderObject> objs;
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    objs.push_back({&scene.objects[i].mesh, scene.T_cam_world[index] * scene.objects[i].T_world_obj,
+    const SceneObject& o = scene.objects[i];
+    const Eigen::Isometry3d& T_world_obj = index < o.T_world_obj_frames.size() ? o.T_world_obj_frames[index] : o.T_world_obj;
+    objs.push_back({&o.mesh, scene.T_cam_world[index] * T_world_obj,
                     static_cast<std::uint16_t>(i + 1)});
   }
   return objs;

@@ -250,6 +250,8 @@ std::string synth_json(const SynthParams& params, const Scene& scene) {
   j["objects"] = params.scene.objects;
   j["frames"] = params.scene.frames;
   j["motion"] = to_string(params.scene.motion);
+  if (params.scene.slide_m > 0)
+    j["slide"] = {{"metres", params.scene.slide_m}, {"start", params.scene.slide_start}, {"yaw_deg", params.scene.slide_yaw_deg}};
   j["models_dir"] = params.scene.models_dir.string();
   j["sensor"] = to_string(params.sensor.kind);
   j["factor_depth"] = kFactorDepth;

@@ -44,6 +44,9 @@ void SceneParams::validate() const {
   if (!(orbit_arc_deg >= 0 && orbit_arc_deg <= 180)) {
     throw std::invalid_argument("SceneParams: orbit_arc_deg must be in [0, 180]");
   }
+  if (!(slide_m >= 0 && slide_m <= 0.5)) throw std::invalid_argument("SceneParams: slide_m must be in [0, 0.5]");
+  if (slide_start < 0) throw std::invalid_argument("SceneParams: slide_start must be >= 0");
+  if (!std::isfinite(slide_yaw_deg)) throw std::invalid_argument("SceneParams: slide_yaw_deg must be finite");
   if (width <= 0 || height <= 0 || width > 4096 || height > 4096) {
     throw std::invalid_argument("SceneParams: image size must be in 1..4096");
   }

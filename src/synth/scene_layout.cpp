@@ -238,8 +238,10 @@ std::vector<Placed> make_objects(const SceneParams& params, Rng& rng) {
 
 /// Places the objects: the first on the table, a box (the second built-in one, or the smaller
 /// of two YCB boxes) stacked on it, every other one touching one already on the table. Returns
-/// the footprints of the objects standing on the table.
-std::vector<Footprint> place_objects(std::vector<Placed>& objs, bool ycb, Rng& rng) {
+/// the footprints of the objects standing on the table; `slider`: the last object placed on the
+/// table other than the stacked pair's base (-1 if none).
+std::vector<Footprint> place_objects(std::vector<Placed>& objs, bool ycb, Rng& rng, int& slider) {
+  slider = -1;
   std::vector<int> order(objs.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   int stacked = -1;
@@ -274,8 +276,27 @@ std::vector<Footprint> place_objects(std::vector<Placed>& objs, bool ycb, Rng& r
     place_touching(p, floor, rng);
     p.obj.T_world_obj = pose_of(p, 0.0);
     floor.push_back(p.fp);
+    slider = order[i];
   }
   return floor;
+}
+
+/// The slide of SceneParams::slide_m: along the table's x axis, away from the other objects.
+void add_slide(Scene& scene, std::size_t i, const SceneParams& params) {
+  SceneObject& o = scene.objects[i];
+  const Eigen::Vector3d c(o.T_world_obj.translation().x(), o.T_world_obj.translation().y(), 0);
+  double others = 0;
+  for (std::size_t k = 0; k < scene.labelled(); ++k)
+    if (k != i) others += scene.objects[k].T_world_obj.translation().x() / static_cast<double>(scene.labelled() - 1);
+  const Eigen::Vector3d dir(c.x() >= others ? 1.0 : -1.0, 0, 0);
+  const int moving = std::max(1, params.frames - params.slide_start);
+  for (int f = 0; f < params.frames; ++f) {
+    const double s = std::clamp(static_cast<double>(f - params.slide_start + 1) / moving, 0.0, 1.0);
+    const Eigen::Isometry3d M = Eigen::Translation3d(c + s * params.slide_m * dir) *
+                                Eigen::AngleAxisd(s * params.slide_yaw_deg * kPi / 180, Eigen::Vector3d::UnitZ()) *
+                                Eigen::Translation3d(-c);
+    o.T_world_obj_frames.push_back(M * o.T_world_obj);
+  }
 }
 
 /// Camera poses around the bounding sphere of the labelled objects.
@@ -371,13 +392,18 @@ Scene build_scene(const SceneParams& params) {
   scene.width = params.width;
   scene.height = params.height;
   std::vector<Placed> objs = make_objects(params, rng);
-  const std::vector<Footprint> floor = place_objects(objs, !params.models_dir.empty(), rng);
+  int slider = -1;
+  const std::vector<Footprint> floor = place_objects(objs, !params.models_dir.empty(), rng, slider);
   for (std::size_t i = 0; i < objs.size(); ++i) {
     objs[i].obj.class_id = static_cast<int>(i) + 1;
     scene.objects.push_back(std::move(objs[i].obj));
   }
   scene.T_cam_world = camera_path(scene, params, rng);
   add_surroundings(scene, floor, rng);
+  if (params.slide_m > 0) {
+    if (slider < 0) throw std::invalid_argument("SceneParams: slide_m needs two objects on the table");
+    add_slide(scene, static_cast<std::size_t>(slider), params);
+  }
   return scene;
 }
 

@@ -96,5 +96,61 @@ TEST(Fuser, TracksTheCameraAndFusesWithIcp) {
   EXPECT_GT(m.faces.size(), 500u);
 }
 
+TEST(Fuser, SlidingObjectGetsItsOwnTrackAndAnUnsmearedModel) {
+  // Sphere a stays; sphere b slides 12 mm per frame along x from frame 2 on (a push); known
+  // camera poses. b must be marked moving with a pose track that follows the truth, and its
+  // model (object frame = where it stood first) must be as accurate as a's.
+  const Sphere a{Eigen::Vector3d(-0.15, 0.22, 0.95), 0.08};
+  const Eigen::Vector3d b0(0.1, 0.24, 1.0);
+  const double rb = 0.06;
+  auto shift = [](int t) { return Eigen::Vector3d(0.012 * std::max(0, t - 1), 0, 0); };
+  std::mt19937 rng(5);
+  Fuser fuser;
+  for (int t = 0; t < 10; ++t) {
+    const Sphere b{b0 + shift(t), rb};
+    auto [f, rec] = test::render_scene({a, b}, kRoom, pose(t), 0.5e-3, rng, static_cast<std::size_t>(t));
+    const FrameFusion r = fuser.process(f, rec, pose(t));
+    EXPECT_EQ(r.object_ids, (std::vector<int>{1, 2})) << "frame " << t;
+  }
+  ASSERT_EQ(fuser.objects().size(), 2u);
+  const FusedObject& A = fuser.objects()[0];
+  const FusedObject& B = fuser.objects()[1];
+  EXPECT_FALSE(A.moving);
+  EXPECT_TRUE(A.T_world_obj.isApprox(Eigen::Isometry3d::Identity()));
+  EXPECT_TRUE(B.moving);
+  ASSERT_EQ(B.poses.size(), 10u);
+  double worst = 0;
+  for (const auto& p : B.poses) {
+    // The sphere's centre moved by shift(t); rotation about its centre is unobservable.
+    const Eigen::Vector3d c = p.T_world_obj * b0;
+    worst = std::max(worst, (c - (b0 + shift(static_cast<int>(p.frame)))).norm());
+  }
+  EXPECT_LT(worst, 1.5e-3);  // tolerance: 1.5 mm (3x the depth noise)
+  auto accuracy = [&](std::size_t i, const Eigen::Vector3d& c, double r) {
+    const auto pts = fuser.points(i);
+    double mean = 0;
+    for (const auto& p : pts) mean += std::abs((p.p.cast<double>() - c).norm() - r) / static_cast<double>(pts.size());
+    return mean;
+  };
+  const double acc_a = accuracy(0, a.c, a.r), acc_b = accuracy(1, b0, rb);
+  EXPECT_LT(acc_a, 0.5e-3);
+  EXPECT_LT(acc_b, 1.5 * acc_a + 0.1e-3);  // as good as the static one: within 1.5x (+0.1 mm)
+  // Without object tracking the same frames smear b along its path.
+  FusionParams off;
+  off.track_objects = false;
+  Fuser smeared(off);
+  std::mt19937 rng2(5);
+  for (int t = 0; t < 10; ++t) {
+    auto [f, rec] = test::render_scene({a, Sphere{b0 + shift(t), rb}}, kRoom, pose(t), 0.5e-3, rng2, static_cast<std::size_t>(t));
+    (void)smeared.process(f, rec, pose(t));
+  }
+  ASSERT_EQ(smeared.objects().size(), 2u);
+  EXPECT_FALSE(smeared.objects()[1].moving);
+  const auto pts = smeared.points(1);
+  double mean = 0;
+  for (const auto& p : pts) mean += std::abs((p.p.cast<double>() - b0).norm() - rb) / static_cast<double>(std::max<std::size_t>(1, pts.size()));
+  EXPECT_GT(mean, 3 * acc_b);
+}
+
 }  // namespace
 }  // namespace objrecon::fusion

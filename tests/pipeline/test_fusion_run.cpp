@@ -90,6 +90,75 @@ TEST(FusionRun, SyntheticOrbitIsTrackedFusedAndKeepsItsIds) {
   EXPECT_LT(eval::evaluate_fused(so, ro2.out_dir).ate_rmse_m, 1e-5);
 }
 
+TEST(FusionRun, SlidingObjectHasItsOwnTrackAndAStaticObjectsAccuracy) {
+  // Synthetic kinect2 orbit in which one object slides 6 cm along the table (and turns 15
+  // degrees) from frame 3 on; camera tracked by ICP on the static surfaces, ground-truth masks.
+  testing::TempDir tmp;
+  synth::SynthParams sp;
+  sp.out_dir = tmp / "scene";
+  sp.scene.objects = 4;
+  sp.scene.frames = 12;
+  sp.scene.seed = 3;
+  sp.scene.motion = synth::Motion::Orbit;
+  sp.scene.slide_m = 0.06;
+  sp.scene.slide_start = 3;
+  sp.threads = 2;
+  (void)synth::generate(sp);
+  io::SourceOptions so;
+  so.path = sp.out_dir;
+  auto source = io::open_source(so);
+  segment::GroundTruthParams gp;
+  gp.class_names = source->class_names();
+  const segment::GroundTruthSegmenter seg(gp);
+  pipeline::RunOptions ro;
+  ro.out_dir = tmp / "out";
+  ro.segmenter_name = "ground-truth";
+  ro.recon.threads = 2;
+  pipeline::FusionRun fusion(fusion::FusionParams{});
+  fusion.attach(ro);
+  (void)pipeline::run(*source, seg, ro);
+  const auto objs = nlohmann::json::parse(io::read_file_bytes(ro.out_dir / "objects.json"));
+  ASSERT_EQ(objs["objects"].size(), 4u);
+
+  const auto rep = eval::evaluate_fused(so, ro.out_dir);
+  EXPECT_LT(rep.ate_rmse_m, 3e-3);  // the slider does not drag the camera
+  ASSERT_EQ(rep.objects.size(), 4u);
+  int moved = 0;
+  double static_acc = 0, moved_acc = 0;
+  for (const auto& o : rep.objects) {
+    EXPECT_EQ(o.ids.size(), 1u) << o.class_name;
+    EXPECT_EQ(o.switches, 0u) << o.class_name;
+    EXPECT_EQ(o.fused_moving, o.moved) << o.class_name;  // the slider is moving, no static one is
+    if (o.moved) {
+      ++moved;
+      moved_acc = o.mean_mm;
+      EXPECT_EQ(o.track_frames, 12u);
+      EXPECT_LT(o.track_mean_mm, 2.0) << o.class_name;  // tolerance: 2 mm mean, 4 mm worst frame
+      EXPECT_LT(o.track_max_mm, 4.0) << o.class_name;
+      EXPECT_GT(o.completeness, 0.85) << o.class_name;
+    } else {
+      static_acc = std::max(static_acc, o.mean_mm);
+    }
+  }
+  EXPECT_EQ(moved, 1);
+  // As accurate as a static object: within 1.5x of the worst static one.
+  EXPECT_LT(moved_acc, 1.5 * static_acc) << "moving " << moved_acc << " mm, static up to " << static_acc << " mm";
+  EXPECT_LT(moved_acc, 1.5);
+  // objects.json: the slider's poses, one per frame, TUM order (tx ty tz qx qy qz qw).
+  int with_poses = 0;
+  for (const auto& o : objs["objects"]) {
+    if (!o["moving"].get<bool>()) {
+      EXPECT_FALSE(o.contains("poses"));
+      continue;
+    }
+    ++with_poses;
+    ASSERT_EQ(o["poses"].size(), 12u);
+    EXPECT_EQ(o["poses"][0]["T"], (std::vector<double>{0, 0, 0, 0, 0, 0, 1}));
+    EXPECT_DOUBLE_EQ(o["poses"][11]["stamp"].get<double>(), 11.0);
+  }
+  EXPECT_EQ(with_poses, 1);
+}
+
 TEST(FusionRun, TumTrajectoryRoundTripAndErrors) {
   testing::TempDir tmp;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -8,8 +8,14 @@
 //  - Completeness: share of the seen surface (the posed meshes rendered into every frame with
 //    the ground-truth camera, at the pixels labelled with the object) within `radius` of a
 //    fused point of that object.
+//  - Moving objects (objects.json `poses`): points are in the object frame, compared with the
+//    mesh where the object stood when first seen; the seen surface of a frame in which the
+//    object had moved (> 5 mm or 2 degrees) is moved back there; the pose track is scored by
+//    the error of the object's centre.
 //  - Identity: per ground-truth object, the object ids that cover it (most of its labelled
-//    pixels) over the frames, and the ID switches (frames where that id changes).
+//    pixels) over the frames, and the ID switches (frames where that id changes); an id that
+//    objects.json lists as merged into another counts as that one (ids_live / switches_live:
+//    without that renaming).
 #pragma once
 
 #include <filesystem>
@@ -34,10 +40,19 @@ struct FusedObjectEval {
   int fused_id = 0;                ///< The id that covered it most often (0 = none).
   std::vector<int> ids;            ///< Every id that covered it, in order of first cover.
   std::size_t switches = 0;
+  /// The same with the ids as each frame's FID.json wrote them, before later model merges
+  /// (objects.json `merged`) renamed them; ids and switches count the final (merged) ids.
+  std::size_t ids_live = 0, switches_live = 0;
   std::size_t frames_covered = 0, frames_seen = 0;
   std::size_t points = 0;          ///< Fused points of fused_id.
   double mean_mm = 0, p95_mm = 0;  ///< Model accuracy.
   double completeness = 0;         ///< 0..1.
+  bool moved = false;              ///< Its true pose moved (> 5 mm or 2 degrees) since it was first seen.
+  bool fused_moving = false;       ///< objects.json marks fused_id as moving.
+  /// Pose track of a moving fused_id (objects.json poses) against the true motion since it was
+  /// first seen: error of the object's centre, mm, over track_frames frames.
+  std::size_t track_frames = 0;
+  double track_mean_mm = 0, track_max_mm = 0;
 };
 
 struct FusedEvalReport {

@@ -3,6 +3,7 @@
 // mask (overlap), then 3D centroid distance and class decide; the best pairs win greedily.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include "objrecon/core/types.hpp"
@@ -17,6 +18,12 @@ struct AssociationParams {
   double centroid_only_distance = 0.03;
   int splat_radius_px = 2;             ///< Each projected sample marks a square of this half-size (>= 0).
   double occlusion_tolerance = 0.03;   ///< A sample behind the frame's depth by more is hidden, metres.
+  /// A split object: an instance left without a model after the one-to-one matching joins the
+  /// model whose projection covers at least this share of its mask (and that passes the class
+  /// and centroid tests) although another instance continues it, instead of becoming a new
+  /// object ((0, 1]; 1 = only when fully covered).
+  double piece_min_cover = 0.5;
+  bool join_pieces = true;             ///< Off: one instance per model, as before.
   void validate() const;               ///< Throws std::invalid_argument naming the bad value.
 };
 
@@ -24,7 +31,8 @@ struct AssociationParams {
 struct ModelSummary {
   int class_id = 0;                           ///< 0 = unknown (matches any class).
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< World frame.
-  const std::vector<Eigen::Vector3f>* samples = nullptr;  ///< World-frame surface samples.
+  const std::vector<Eigen::Vector3f>* samples = nullptr;  ///< Surface samples, model frame.
+  Eigen::Isometry3d T_world_model = Eigen::Isometry3d::Identity();  ///< Model frame -> world (a moving object's pose).
 };
 
 /// One instance of the frame.
@@ -35,8 +43,25 @@ struct InstanceSummary {
   std::size_t pixels = 0;                              ///< Its mask area.
 };
 
-/// For each instance, the index of the model it continues, or -1 for a new object. A model
-/// takes at most one instance. `instances_image` holds InstanceSummary::label per pixel.
+/// What association found in one frame.
+struct Association {
+  std::vector<int> match;     ///< Per instance: the model it continues, or -1 for a new object.
+  std::vector<bool> piece;    ///< Per instance: it joined a model that another instance continues.
+  /// Pairs of models (lower index first) that one instance overlapped both with at least
+  /// min_overlap: evidence that they are one object (model merging, fuser.hpp).
+  std::vector<std::pair<int, int>> shared;
+};
+
+/// Matches the instances to the models: greedily by score, one instance per model, then the
+/// pieces of a split object (piece_min_cover). `instances_image` holds InstanceSummary::label
+/// per pixel.
+[[nodiscard]] Association associate_instances(const std::vector<ModelSummary>& models,
+                                              const std::vector<InstanceSummary>& instances,
+                                              const LabelImage& instances_image, const DepthImage& depth,
+                                              const Intrinsics& K, const Eigen::Isometry3d& T_world_cam,
+                                              const AssociationParams& params);
+
+/// associate_instances(...).match.
 [[nodiscard]] std::vector<int> associate(const std::vector<ModelSummary>& models,
                                          const std::vector<InstanceSummary>& instances,
                                          const LabelImage& instances_image, const DepthImage& depth,

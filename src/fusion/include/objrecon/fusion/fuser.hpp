@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -12,6 +13,7 @@
 #include "objrecon/core/reconstruct.hpp"
 #include "objrecon/fusion/association.hpp"
 #include "objrecon/fusion/icp.hpp"
+#include "objrecon/fusion/object_motion.hpp"
 #include "objrecon/fusion/surface_mesh.hpp"
 #include "objrecon/fusion/tsdf_volume.hpp"
 
@@ -22,6 +24,18 @@ struct FusionParams {
   MeshParams mesh;
   IcpParams icp;
   AssociationParams association;
+  ObjectMotionParams motion;
+  /// Estimate each seen object's motion against the background (object_motion.hpp); off: every
+  /// object is taken as static (its pose stays identity).
+  bool track_objects = true;
+  /// Model merging (one object split into two models by the segmenter): two models merge when
+  /// at least merge_min_overlap of the smaller one's samples lie within merge_radius of the
+  /// other's (in the world, at their current poses), and they were never seen as separate
+  /// instances of one frame, or were covered by one instance in more frames than they were
+  /// seen apart. The older ID survives; the merge is recorded.
+  bool merge_models = true;
+  double merge_min_overlap = 0.5;     ///< (0, 1].
+  double merge_radius = 0.006;        ///< Metres (> 0).
   double sample_spacing = 0.005;      ///< Model samples kept for association: one per cube of this edge, metres (> 0).
   /// A new keyframe is taken when fewer than this share of the current frame's static pixels
   /// find a partner in the keyframe (0..1).
@@ -35,25 +49,45 @@ struct FusionParams {
   void validate() const;              ///< Validates the nested parameters too.
 };
 
-/// One fused object.
+/// An object's pose in one frame.
+struct ObjectPoseAt {
+  std::size_t frame = 0;  ///< Frame::index.
+  Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();
+};
+
+/// One fused object. Its model (volume, samples) lives in the object frame, which is the world
+/// frame as long as the object has not moved: T_world_obj stays identity until the object is
+/// found moving, then follows it.
 struct FusedObject {
   int id = 0;  ///< Stable, 1-based, in order of first appearance.
   int class_id = 0;
   std::string class_name;
   std::size_t first_frame = 0, last_frame = 0, frames_seen = 0;  ///< Frame indices (Frame::index).
-  TsdfVolume volume;
-  std::vector<Eigen::Vector3f> samples;  ///< World-frame samples of the kept points, sample_spacing apart.
+  TsdfVolume volume;                     ///< Object frame.
+  std::vector<Eigen::Vector3f> samples;  ///< Object-frame samples of the kept points, sample_spacing apart.
   std::unordered_map<std::uint64_t, std::size_t> sample_cells;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< Of the samples.
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< Of the samples, object frame.
+  Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();  ///< Current pose (object -> world).
+  bool moving = false;                ///< Found moving at least once.
+  std::vector<ObjectPoseAt> poses;    ///< Its pose in every frame it was fused in (frame order).
+  /// Models merged into this one: (their id, frame of the merge).
+  std::vector<std::pair<int, std::size_t>> merged;
+  [[nodiscard]] Eigen::Vector3d world_centroid() const { return T_world_obj * centroid; }
 };
 
 /// What one frame contributed.
 struct FrameFusion {
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
-  std::vector<int> object_ids;  ///< Per FrameReconstruction::objects entry; 0 = not fused.
+  std::vector<int> object_ids;  ///< Per FrameReconstruction::objects entry; 0 = not fused (after this frame's merges).
+  std::vector<std::pair<int, int>> merges;  ///< This frame's model merges: (merged id, surviving id).
   bool tracked = true;          ///< False when ICP failed and the previous pose was kept.
   double icp_rmse = 0;          ///< Metres; 0 with known poses.
 };
+
+namespace detail {
+/// Hash of the cube of edge `spacing` holding p (sample bookkeeping).
+[[nodiscard]] std::uint64_t cell_key(const Eigen::Vector3f& p, double spacing);
+}  // namespace detail
 
 class Fuser {
  public:
@@ -67,17 +101,29 @@ class Fuser {
   [[nodiscard]] const std::vector<FusedObject>& objects() const { return objects_; }
   /// Camera pose of every processed frame, in order.
   [[nodiscard]] const std::vector<Eigen::Isometry3d>& trajectory() const { return trajectory_; }
-  /// The fused surface points of objects()[i] (world frame).
+  /// The fused surface points of objects()[i], object frame (= world frame where it stood
+  /// before it moved; all of a static object's life).
   [[nodiscard]] std::vector<FusedPoint> points(std::size_t i) const;
-  /// The mesh of objects()[i] (world frame).
+  /// The mesh of objects()[i], object frame.
   [[nodiscard]] SurfaceMesh mesh(std::size_t i) const;
   [[nodiscard]] const FusionParams& params() const { return params_; }
 
  private:
   Eigen::Isometry3d track(const Frame& frame, const FrameReconstruction& rec, FrameFusion& out);
+  /// Updates obj.T_world_obj from the instance's kept points (camera frame).
+  /// Counts, per pair of object ids, the frames in which they were seen apart / as one instance.
+  void note_evidence(const Association& as, const std::vector<std::size_t>& target);
+  /// Merges the pairs that pass the merge test (fuser_merge.cpp).
+  void merge_models(std::size_t frame, FrameFusion& out);
+  void track_object(FusedObject& obj, const std::vector<ObjectPoint>& points, const Eigen::Isometry3d& T_world_cam);
 
   FusionParams params_;
   std::vector<FusedObject> objects_;
+  int next_id_ = 1;
+  struct PairEvidence {
+    int apart = 0, together = 0;  ///< Frames seen as two instances / covered by one.
+  };
+  std::map<std::pair<int, int>, PairEvidence> evidence_;  ///< By (lower id, higher id).
   std::vector<Eigen::Isometry3d> trajectory_;
   std::vector<VertexMap> key_pyramid_;
   Eigen::Isometry3d T_world_key_ = Eigen::Isometry3d::Identity();

@@ -67,6 +67,12 @@ class TsdfVolume {
   std::size_t integrate(const std::vector<ObjectPoint>& points, const Intrinsics& K,
                         const Eigen::Isometry3d& T_world_cam);
 
+  /// Fuses another volume of the same object frame and voxel size into this one (a model
+  /// merge): per voxel observed in `other`, the weighted mean of the distances and colours, the
+  /// weights added (capped at max_weight). Defined in tsdf_merge.cpp. Returns the voxels
+  /// updated; throws std::invalid_argument for another voxel size.
+  std::size_t absorb(const TsdfVolume& other);
+
   /// Zero crossings of the fused distance along the grid edges between two observed voxels,
   /// with the normal from the distance gradient, the colour and the confidence interpolated.
   /// `min_weight`: both voxels need at least this weight.

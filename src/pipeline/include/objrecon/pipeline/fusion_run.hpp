@@ -6,10 +6,16 @@
 //                         float confidence), world frame, binary little-endian
 //   objects/<id>-mesh.ply the mesh (vertices as above without confidence, faces)
 //   objects.json          per object: id, class_id, class_name, first_frame, last_frame,
-//                         frames_seen, points, mesh_faces
+//                         frames_seen, points, mesh_faces, moving; for an object that moved,
+//                         poses: [{frame, stamp, T: [tx ty tz qx qy qz qw]}] (object -> world,
+//                         every frame it was fused in) and its PLYs are in its object frame
+//                         (= where it stood in the world before it moved); merged:
+//                         [{id, frame}] the models merged into it (their ids appear in the
+//                         FID.json of earlier frames)
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -59,6 +65,7 @@ class FusionRun {
   std::vector<StampedPose> poses_;
   std::optional<Eigen::Isometry3d> T_file_first_;  ///< Inverse of the first frame's file pose.
   std::vector<double> stamps_;
+  std::map<std::size_t, double> stamp_of_;  ///< Frame::index -> stamp.
 };
 
 }  // namespace objrecon::pipeline

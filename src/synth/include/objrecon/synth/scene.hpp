@@ -64,6 +64,9 @@ struct Lighting {
 struct SceneObject {
   TriangleMesh mesh;                                              ///< Object frame, metres.
   Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();  ///< Object -> world.
+  /// A moving object: its object -> world pose per frame (one per camera pose); empty = static
+  /// at T_world_obj (which is then also its pose of frame 0).
+  std::vector<Eigen::Isometry3d> T_world_obj_frames;
   Material material;
   int class_id = 0;        ///< 1-based class id of a labelled object; 0 = table, wall, clutter.
   std::string class_name;  ///< Folder name under models/ (labelled objects only).
@@ -103,6 +106,13 @@ struct SceneParams {
   std::uint64_t seed = 1;
   Motion motion = Motion::Static;  ///< Static: one pose. Orbit: an arc around the objects.
   double orbit_arc_deg = 40;      ///< Orbit: azimuth swept over the frames, degrees.
+  /// One labelled object slides along the table: the last one placed on the table (not the
+  /// stacked pair) moves this far, metres (>= 0; 0 = every object static), at constant speed
+  /// from frame slide_start on, away from the other objects, turning by slide_yaw_deg about
+  /// its vertical axis over the slide.
+  double slide_m = 0;
+  int slide_start = 0;            ///< First frame that has moved (>= 0).
+  double slide_yaw_deg = 15;      ///< Total turn over the slide, degrees.
   /// Folder of YCB models (<class>/textured_simple.obj, z up); empty = built-in shapes.
   std::filesystem::path models_dir;
   Intrinsics K = ycbv_intrinsics();
