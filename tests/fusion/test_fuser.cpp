@@ -152,5 +152,103 @@ TEST(Fuser, SlidingObjectGetsItsOwnTrackAndAnUnsmearedModel) {
   EXPECT_GT(mean, 3 * acc_b);
 }
 
+/// Splits instance 1 of a one-object frame at its mean column into instances 1 (left) and 2.
+void split_instance(FrameReconstruction& rec) {
+  ASSERT_EQ(rec.objects.size(), 1u);
+  double sum = 0;
+  for (const auto& p : rec.objects[0].points) sum += p.u;
+  const int u_split = static_cast<int>(sum / static_cast<double>(rec.objects[0].points.size()));
+  ObjectReconstruction right;
+  right.id = 2;
+  std::vector<ObjectPoint> left;
+  for (const auto& p : rec.objects[0].points) {
+    if (p.u < u_split) {
+      left.push_back(p);
+    } else {
+      ObjectPoint q = p;
+      q.instance = 2;
+      right.points.push_back(q);
+    }
+  }
+  rec.objects[0].points = left;
+  for (int v = 0; v < rec.instances.height; ++v)
+    for (int u = u_split; u < rec.instances.width; ++u)
+      if (rec.instances.at(u, v) == 1) rec.instances.at(u, v) = 2;
+  rec.objects.push_back(right);
+}
+
+TEST(Fuser, AnObjectSplitInTwoInstancesInSomeFramesKeepsOneId) {
+  // Frames 0-2 see the sphere whole, frames 3-6 split in two instances (as the geometric
+  // segmenter does), frames 7-8 whole again: the pieces join the model, so one ID throughout.
+  const Sphere a{Eigen::Vector3d(0.02, 0.2, 0.9), 0.08};
+  std::mt19937 rng(6);
+  Fuser fuser;
+  for (int t = 0; t < 9; ++t) {
+    auto [f, rec] = test::render_scene({a}, kRoom, pose(t), 0.5e-3, rng, static_cast<std::size_t>(t));
+    const bool split = t >= 3 && t <= 6;
+    if (split) split_instance(rec);
+    const FrameFusion r = fuser.process(f, rec, pose(t));
+    EXPECT_EQ(r.object_ids, split ? std::vector<int>({1, 1}) : std::vector<int>{1}) << "frame " << t;
+  }
+  ASSERT_EQ(fuser.objects().size(), 1u);
+  EXPECT_EQ(fuser.objects()[0].frames_seen, 9u);
+  EXPECT_FALSE(fuser.objects()[0].moving);
+  // Pieces off: the second piece becomes a second object (the behaviour this replaces).
+  FusionParams off;
+  off.association.join_pieces = false;
+  off.merge_models = false;
+  Fuser plain(off);
+  std::mt19937 rng2(6);
+  for (int t = 0; t < 9; ++t) {
+    auto [f, rec] = test::render_scene({a}, kRoom, pose(t), 0.5e-3, rng2, static_cast<std::size_t>(t));
+    if (t >= 3 && t <= 6) split_instance(rec);
+    (void)plain.process(f, rec, pose(t));
+  }
+  EXPECT_GE(plain.objects().size(), 2u);
+}
+
+TEST(Fuser, ModelsBornFromASplitObjectMergeIntoTheOlderId) {
+  // Frames 0-1 see the sphere split (two models, ids 1 and 2, seen apart twice); from frame 2
+  // on it is one instance covering both. Once it was covered as one more often than seen apart
+  // and the models overlap in 3D, model 2 merges into model 1.
+  const Sphere a{Eigen::Vector3d(0.02, 0.2, 0.9), 0.08};
+  std::mt19937 rng(7);
+  Fuser fuser;
+  std::size_t merged_at = 0;
+  for (int t = 0; t < 8; ++t) {
+    auto [f, rec] = test::render_scene({a}, kRoom, pose(t), 0.5e-3, rng, static_cast<std::size_t>(t));
+    if (t < 2) split_instance(rec);
+    const FrameFusion r = fuser.process(f, rec, pose(t));
+    if (t < 2) EXPECT_EQ(r.object_ids, (std::vector<int>{1, 2})) << "frame " << t;
+    if (!r.merges.empty()) {
+      EXPECT_EQ(r.merges, (std::vector<std::pair<int, int>>{{2, 1}}));
+      merged_at = static_cast<std::size_t>(t);
+    }
+    if (t >= 2) EXPECT_EQ(r.object_ids, std::vector<int>{merged_at ? 1 : r.object_ids[0]}) << "frame " << t;
+  }
+  ASSERT_EQ(fuser.objects().size(), 1u);
+  const FusedObject& o = fuser.objects()[0];
+  EXPECT_EQ(o.id, 1);
+  ASSERT_EQ(o.merged.size(), 1u);
+  EXPECT_EQ(o.merged[0].first, 2);
+  EXPECT_EQ(o.merged[0].second, merged_at);
+  // Seen apart in frames 0-1; one instance over both from frame 2: merged within three frames.
+  EXPECT_GE(merged_at, 2u);
+  EXPECT_LE(merged_at, 4u);
+  EXPECT_EQ(o.frames_seen, 8u);
+  EXPECT_EQ(o.last_frame, 7u);
+  // The merged model is the whole sphere, as accurate as a model never split.
+  const auto pts = fuser.points(0);
+  ASSERT_FALSE(pts.empty());
+  double mean = 0;
+  std::size_t right = 0;
+  for (const auto& p : pts) {
+    mean += std::abs((p.p.cast<double>() - a.c).norm() - a.r) / static_cast<double>(pts.size());
+    right += p.p.x() > a.c.x() + 0.02;
+  }
+  EXPECT_LT(mean, 0.5e-3);
+  EXPECT_GT(right, pts.size() / 5);  // both halves are there
+}
+
 }  // namespace
 }  // namespace objrecon::fusion
