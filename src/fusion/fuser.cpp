@@ -33,6 +33,7 @@ Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& re
   if (trajectory_.empty()) {
     key_pyramid_ = std::move(pyr);
     T_world_key_ = Eigen::Isometry3d::Identity();
+    key_is_current_ = true;
     return Eigen::Isometry3d::Identity();
   }
   const Eigen::Isometry3d prev = trajectory_.back();
@@ -44,7 +45,8 @@ Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& re
   } else {
     out.tracked = false;
   }
-  if (!r.ok || r.valid_fraction < params_.keyframe_min_fraction) {
+  key_is_current_ = !r.ok || r.valid_fraction < params_.keyframe_min_fraction;
+  if (key_is_current_) {
     key_pyramid_ = std::move(pyr);
     T_world_key_ = T;
   }
@@ -99,21 +101,24 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
     target[s] = objects_.size();
     objects_.push_back(std::move(obj));
   }
-  std::vector<ObjectPoint> joined;
+  // Each object's kept points of this frame (the pieces of a split object joined).
+  std::vector<std::vector<std::size_t>> mine(objects_.size());
+  for (std::size_t s = 0; s < inst.size(); ++s) mine[target[s]].push_back(s);
+  std::vector<std::vector<ObjectPoint>> joined(objects_.size());
+  std::vector<const std::vector<ObjectPoint>*> pts_of(objects_.size(), nullptr);
   for (std::size_t t = 0; t < objects_.size(); ++t) {
-    std::vector<std::size_t> mine;
-    for (std::size_t s = 0; s < inst.size(); ++s)
-      if (target[s] == t) mine.push_back(s);
-    if (mine.empty()) continue;
-    const std::vector<ObjectPoint>* pts = &rec.objects[which[mine[0]]].points;
-    if (mine.size() > 1) {
-      joined.clear();
-      for (std::size_t s : mine) joined.insert(joined.end(), rec.objects[which[s]].points.begin(), rec.objects[which[s]].points.end());
-      pts = &joined;
-    }
+    if (mine[t].empty()) continue;
+    pts_of[t] = &rec.objects[which[mine[t][0]]].points;
+    if (mine[t].size() == 1) continue;
+    for (std::size_t s : mine[t]) joined[t].insert(joined[t].end(), rec.objects[which[s]].points.begin(), rec.objects[which[s]].points.end());
+    pts_of[t] = &joined[t];
+  }
+  if (params_.track_objects) track_objects(pts_of, existing, !T_world_cam && params_.objects_correct_camera, out);
+  for (std::size_t t = 0; t < objects_.size(); ++t) {
+    if (mine[t].empty()) continue;
+    const std::vector<ObjectPoint>* pts = pts_of[t];
     FusedObject& obj = objects_[t];
-    if (t < existing && params_.track_objects) track_object(obj, *pts, out.T_world_cam);
-    for (std::size_t s : mine) {
+    for (std::size_t s : mine[t]) {
       const ObjectReconstruction& o = rec.objects[which[s]];
       if (obj.class_id == 0 && o.class_id != 0) {
         obj.class_id = o.class_id;
@@ -141,24 +146,89 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
   return out;
 }
 
-void Fuser::track_object(FusedObject& obj, const std::vector<ObjectPoint>& points, const Eigen::Isometry3d& T_world_cam) {
-  // Prediction: constant velocity once moving, else the current pose.
-  Eigen::Isometry3d pred = obj.T_world_obj;
-  const std::size_t n = obj.poses.size();
-  if (obj.moving && n >= 2) pred = obj.poses[n - 1].T_world_obj * obj.poses[n - 2].T_world_obj.inverse() * obj.T_world_obj;
-  const ObjectMotionResult r = align_to_model(points, obj.volume.grid(), params_.tsdf.truncation, obj.samples,
-                                              pred.inverse() * T_world_cam, 1e-3f, params_.motion);
-  if (!r.ok) return;
-  const Eigen::Isometry3d T_new = T_world_cam * r.T_obj_cam.inverse();
-  if (!obj.moving) {
-    // Motion of the centroid and rotation against the current (static) pose.
-    const Eigen::Isometry3d D = T_new * obj.T_world_obj.inverse();
-    const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
-    const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
-    if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) return;
-    obj.moving = true;
+void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pts, std::size_t existing,
+                          bool correct_camera, FrameFusion& out) {
+  // 1. Each seen object's pose from its points, predicted by constant velocity once moving.
+  std::vector<std::optional<Eigen::Isometry3d>> est(existing);
+  for (std::size_t t = 0; t < existing; ++t) {
+    if (!pts[t]) continue;
+    FusedObject& obj = objects_[t];
+    Eigen::Isometry3d pred = obj.T_world_obj;
+    const std::size_t n = obj.poses.size();
+    if (obj.moving && n >= 2) pred = obj.poses[n - 1].T_world_obj * obj.poses[n - 2].T_world_obj.inverse() * obj.T_world_obj;
+    const ObjectMotionResult r = align_to_model(*pts[t], obj.volume.grid(), params_.tsdf.truncation, obj.samples,
+                                                pred.inverse() * out.T_world_cam, 1e-3f, params_.motion);
+    if (r.ok) est[t] = out.T_world_cam * r.T_obj_cam.inverse();
   }
-  obj.T_world_obj = T_new;
+  // World motion of an object against its current pose, and whether two motions agree (as
+  // seen at both objects' centroids, within the moving thresholds).
+  auto motion = [&](std::size_t t) { return Eigen::Isometry3d(*est[t] * objects_[t].T_world_obj.inverse()); };
+  auto agree = [&](std::size_t a, std::size_t b) {
+    const Eigen::Isometry3d Da = motion(a), Db = motion(b);
+    for (std::size_t t : {a, b}) {
+      const Eigen::Vector3d c = objects_[t].world_centroid();
+      if ((Da * c - Db * c).norm() > params_.motion.moving_translation) return false;
+    }
+    return Eigen::AngleAxisd(Da.linear().transpose() * Db.linear()).angle() * 180 / M_PI <= params_.motion.moving_rotation_deg;
+  };
+  // 2. Tracked camera: when most static objects (at least two) agree on one motion, that is
+  // the camera's error, not theirs: the camera pose is corrected by it.
+  std::vector<std::size_t> still;
+  for (std::size_t t = 0; t < existing; ++t)
+    if (est[t] && !objects_[t].moving) still.push_back(t);
+  if (correct_camera && still.size() >= 2) {
+    std::size_t best = 0, best_n = 0;
+    for (std::size_t a : still) {
+      std::size_t n = 0;
+      for (std::size_t b : still) n += agree(a, b);
+      if (n > best_n) best = a, best_n = n;
+    }
+    // Only a motion that would mark them moving is corrected: below that the ICP camera stands.
+    bool significant = false;
+    for (std::size_t b : still) {
+      if (!agree(best, b)) continue;
+      const Eigen::Isometry3d D = motion(b);
+      const Eigen::Vector3d c = objects_[b].world_centroid();
+      significant = significant || (D * c - c).norm() > params_.motion.moving_translation ||
+                    Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI > params_.motion.moving_rotation_deg;
+    }
+    if (significant && best_n >= 2 && 2 * best_n > still.size()) {
+      Eigen::Vector3d tr = Eigen::Vector3d::Zero();
+      Eigen::Vector4d q = Eigen::Vector4d::Zero();
+      const Eigen::Quaterniond ref(motion(best).linear());
+      for (std::size_t b : still) {
+        if (!agree(best, b)) continue;
+        Eigen::Quaterniond qb(motion(b).linear());
+        if (qb.coeffs().dot(ref.coeffs()) < 0) qb.coeffs() *= -1;
+        q += qb.coeffs();
+        tr += motion(b).translation();
+      }
+      Eigen::Isometry3d C = Eigen::Isometry3d::Identity();
+      Eigen::Quaterniond qm;
+      qm.coeffs() = q / static_cast<double>(best_n);
+      C.linear() = qm.normalized().toRotationMatrix();
+      C.translation() = tr / static_cast<double>(best_n);
+      const Eigen::Isometry3d Ci = C.inverse();
+      out.T_world_cam = Ci * out.T_world_cam;
+      trajectory_.back() = out.T_world_cam;
+      if (key_is_current_) T_world_key_ = out.T_world_cam;
+      for (std::size_t t = 0; t < existing; ++t)
+        if (est[t]) est[t] = Ci * *est[t];
+    }
+  }
+  // 3. An object whose pose left its current one by more than the thresholds is moving.
+  for (std::size_t t = 0; t < existing; ++t) {
+    if (!est[t]) continue;
+    FusedObject& obj = objects_[t];
+    if (!obj.moving) {
+      const Eigen::Isometry3d D = motion(t);
+      const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
+      const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
+      if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) continue;
+      obj.moving = true;
+    }
+    obj.T_world_obj = *est[t];
+  }
 }
 
 std::vector<FusedPoint> Fuser::points(std::size_t i) const {

@@ -158,7 +158,7 @@ void FusionRun::write(const std::filesystem::path& dir) const {
                     {"moving", o.moving}});
     if (!o.merged.empty()) {
       nlohmann::json m = nlohmann::json::array();
-      for (const auto& [id, frame] : o.merged) m.push_back({{"id", id}, {"frame", frame}});
+      for (const auto& [mid, mframe] : o.merged) m.push_back({{"id", mid}, {"frame", mframe}});
       objs.back()["merged"] = m;  // models merged into this one (ids used in earlier FID.json)
     }
     if (o.moving) {

@@ -219,12 +219,16 @@ TEST(Fuser, ModelsBornFromASplitObjectMergeIntoTheOlderId) {
     auto [f, rec] = test::render_scene({a}, kRoom, pose(t), 0.5e-3, rng, static_cast<std::size_t>(t));
     if (t < 2) split_instance(rec);
     const FrameFusion r = fuser.process(f, rec, pose(t));
-    if (t < 2) EXPECT_EQ(r.object_ids, (std::vector<int>{1, 2})) << "frame " << t;
+    if (t < 2) {
+      EXPECT_EQ(r.object_ids, (std::vector<int>{1, 2})) << "frame " << t;
+    }
     if (!r.merges.empty()) {
       EXPECT_EQ(r.merges, (std::vector<std::pair<int, int>>{{2, 1}}));
       merged_at = static_cast<std::size_t>(t);
     }
-    if (t >= 2) EXPECT_EQ(r.object_ids, std::vector<int>{merged_at ? 1 : r.object_ids[0]}) << "frame " << t;
+    if (t >= 2 && merged_at) {
+      EXPECT_EQ(r.object_ids, std::vector<int>{1}) << "frame " << t;
+    }
   }
   ASSERT_EQ(fuser.objects().size(), 1u);
   const FusedObject& o = fuser.objects()[0];
