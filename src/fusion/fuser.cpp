@@ -33,7 +33,6 @@ Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& re
   if (trajectory_.empty()) {
     key_pyramid_ = std::move(pyr);
     T_world_key_ = Eigen::Isometry3d::Identity();
-    key_is_current_ = true;
     return Eigen::Isometry3d::Identity();
   }
   const Eigen::Isometry3d prev = trajectory_.back();
@@ -45,8 +44,7 @@ Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& re
   } else {
     out.tracked = false;
   }
-  key_is_current_ = !r.ok || r.valid_fraction < params_.keyframe_min_fraction;
-  if (key_is_current_) {
+  if (!r.ok || r.valid_fraction < params_.keyframe_min_fraction) {
     key_pyramid_ = std::move(pyr);
     T_world_key_ = T;
   }
@@ -113,7 +111,7 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
     for (std::size_t s : mine[t]) joined[t].insert(joined[t].end(), rec.objects[which[s]].points.begin(), rec.objects[which[s]].points.end());
     pts_of[t] = &joined[t];
   }
-  if (params_.track_objects) track_objects(pts_of, existing, !T_world_cam && params_.objects_correct_camera, out);
+  if (params_.track_objects) track_objects(pts_of, existing, out.T_world_cam);
   for (std::size_t t = 0; t < objects_.size(); ++t) {
     if (mine[t].empty()) continue;
     const std::vector<ObjectPoint>* pts = pts_of[t];
@@ -147,7 +145,7 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
 }
 
 void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pts, std::size_t existing,
-                          bool correct_camera, FrameFusion& out) {
+                          const Eigen::Isometry3d& T_world_cam) {
   // 1. Each seen object's pose from its points, predicted by constant velocity once moving.
   std::vector<std::optional<Eigen::Isometry3d>> est(existing);
   for (std::size_t t = 0; t < existing; ++t) {
@@ -157,8 +155,8 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
     const std::size_t n = obj.poses.size();
     if (obj.moving && n >= 2) pred = obj.poses[n - 1].T_world_obj * obj.poses[n - 2].T_world_obj.inverse() * obj.T_world_obj;
     const ObjectMotionResult r = align_to_model(*pts[t], obj.volume.grid(), params_.tsdf.truncation, obj.samples,
-                                                pred.inverse() * out.T_world_cam, 1e-3f, params_.motion);
-    if (r.ok) est[t] = out.T_world_cam * r.T_obj_cam.inverse();
+                                                pred.inverse() * T_world_cam, 1e-3f, params_.motion);
+    if (r.ok) est[t] = T_world_cam * r.T_obj_cam.inverse();
   }
   // World motion of an object against its current pose, and whether two motions agree (as
   // seen at both objects' centroids, within the moving thresholds).
@@ -171,57 +169,25 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
     }
     return Eigen::AngleAxisd(Da.linear().transpose() * Db.linear()).angle() * 180 / M_PI <= params_.motion.moving_rotation_deg;
   };
-  // 2. Tracked camera: when most static objects (at least two) agree on one motion, that is
-  // the camera's error, not theirs: the camera pose is corrected by it.
+  // 2. The background's apparent motion: when most static objects (at least two) agree on one
+  // motion, that is the camera's error, and an object moves only against it.
   std::vector<std::size_t> still;
   for (std::size_t t = 0; t < existing; ++t)
     if (est[t] && !objects_[t].moving) still.push_back(t);
-  if (correct_camera && still.size() >= 2) {
-    std::size_t best = 0, best_n = 0;
-    for (std::size_t a : still) {
-      std::size_t n = 0;
-      for (std::size_t b : still) n += agree(a, b);
-      if (n > best_n) best = a, best_n = n;
-    }
-    // Only a motion that would mark them moving is corrected: below that the ICP camera stands.
-    bool significant = false;
-    for (std::size_t b : still) {
-      if (!agree(best, b)) continue;
-      const Eigen::Isometry3d D = motion(b);
-      const Eigen::Vector3d c = objects_[b].world_centroid();
-      significant = significant || (D * c - c).norm() > params_.motion.moving_translation ||
-                    Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI > params_.motion.moving_rotation_deg;
-    }
-    if (significant && best_n >= 2 && 2 * best_n > still.size()) {
-      Eigen::Vector3d tr = Eigen::Vector3d::Zero();
-      Eigen::Vector4d q = Eigen::Vector4d::Zero();
-      const Eigen::Quaterniond ref(motion(best).linear());
-      for (std::size_t b : still) {
-        if (!agree(best, b)) continue;
-        Eigen::Quaterniond qb(motion(b).linear());
-        if (qb.coeffs().dot(ref.coeffs()) < 0) qb.coeffs() *= -1;
-        q += qb.coeffs();
-        tr += motion(b).translation();
-      }
-      Eigen::Isometry3d C = Eigen::Isometry3d::Identity();
-      Eigen::Quaterniond qm;
-      qm.coeffs() = q / static_cast<double>(best_n);
-      C.linear() = qm.normalized().toRotationMatrix();
-      C.translation() = tr / static_cast<double>(best_n);
-      const Eigen::Isometry3d Ci = C.inverse();
-      out.T_world_cam = Ci * out.T_world_cam;
-      trajectory_.back() = out.T_world_cam;
-      if (key_is_current_) T_world_key_ = out.T_world_cam;
-      for (std::size_t t = 0; t < existing; ++t)
-        if (est[t]) est[t] = Ci * *est[t];
-    }
+  Eigen::Isometry3d C_inv = Eigen::Isometry3d::Identity();
+  std::size_t best = 0, best_n = 0;
+  for (std::size_t a : still) {
+    std::size_t n = 0;
+    for (std::size_t b : still) n += agree(a, b);
+    if (n > best_n) best = a, best_n = n;
   }
+  if (best_n >= 2 && 2 * best_n > still.size()) C_inv = motion(best).inverse();
   // 3. An object whose pose left its current one by more than the thresholds is moving.
   for (std::size_t t = 0; t < existing; ++t) {
     if (!est[t]) continue;
     FusedObject& obj = objects_[t];
     if (!obj.moving) {
-      const Eigen::Isometry3d D = motion(t);
+      const Eigen::Isometry3d D = C_inv * motion(t);
       const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
       const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
       if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) continue;

@@ -28,11 +28,6 @@ struct FusionParams {
   /// Estimate each seen object's motion against the background (object_motion.hpp); off: every
   /// object is taken as static (its pose stays identity).
   bool track_objects = true;
-  /// With a tracked camera (no known pose): when most of the static objects seen (at least two)
-  /// agree on one motion large enough to mark them moving, it is the camera's error; the
-  /// camera pose is corrected by it (their mean motion) and
-  /// those objects stay static. Off: such objects are marked moving instead.
-  bool objects_correct_camera = true;
   /// Model merging (one object split into two models by the segmenter): two models merge when
   /// at least merge_min_overlap of the smaller one's samples lie within merge_radius of the
   /// other's (in the world, at their current poses), and they were never seen as separate
@@ -120,10 +115,11 @@ class Fuser {
   void note_evidence(const Association& as, const std::vector<std::size_t>& target);
   /// Merges the pairs that pass the merge test (fuser_merge.cpp).
   void merge_models(std::size_t frame, FrameFusion& out);
-  /// Objects [0, existing) with points this frame: their poses; a tracked camera
-  /// (correct_camera) is corrected by the motion most static objects agree on.
+  /// Objects [0, existing) with points this frame: their poses. A static object is found
+  /// moving when its motion against the background's apparent motion (the motion most static
+  /// objects, at least two, agree on: the camera's error) exceeds the thresholds.
   void track_objects(const std::vector<const std::vector<ObjectPoint>*>& pts, std::size_t existing,
-                     bool correct_camera, FrameFusion& out);
+                     const Eigen::Isometry3d& T_world_cam);
 
   FusionParams params_;
   std::vector<FusedObject> objects_;
@@ -135,7 +131,6 @@ class Fuser {
   std::vector<Eigen::Isometry3d> trajectory_;
   std::vector<VertexMap> key_pyramid_;
   Eigen::Isometry3d T_world_key_ = Eigen::Isometry3d::Identity();
-  bool key_is_current_ = true;  ///< This frame became the keyframe.
 };
 
 }  // namespace objrecon::fusion
