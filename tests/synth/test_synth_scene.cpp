@@ -234,3 +234,40 @@ TEST(SynthScene, ValidatesParameters) {
   EXPECT_THROW((void)parse_motion("spin"), std::invalid_argument);
   EXPECT_EQ(parse_sensor("xtion"), SensorKind::Xtion);
 }
+
+TEST(SynthScene, SlideMovesOneObjectAlongTheTableAndRendersItsTruePose) {
+  SceneParams p;
+  p.objects = 4;
+  p.frames = 6;
+  p.seed = 3;
+  const Scene still = build_scene(p);
+  p.slide_m = 0.05;
+  p.slide_start = 2;
+  p.slide_yaw_deg = 10;
+  const Scene s = build_scene(p);
+  int sliders = 0;
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const SceneObject& o = s.objects[i];
+    EXPECT_TRUE(o.T_world_obj.isApprox(still.objects[i].T_world_obj)) << "the layout does not change";
+    if (o.T_world_obj_frames.empty()) continue;
+    ++sliders;
+    EXPECT_GT(o.class_id, 0);
+    ASSERT_EQ(o.T_world_obj_frames.size(), 6u);
+    EXPECT_TRUE(o.T_world_obj_frames[1].isApprox(o.T_world_obj));  // not moved before slide_start
+    const Eigen::Vector3d d = o.T_world_obj_frames[5].translation() - o.T_world_obj.translation();
+    EXPECT_NEAR(d.z(), 0.0, 1e-12);  // stays on the table
+    const Eigen::Matrix3d R = o.T_world_obj_frames[5].linear() * o.T_world_obj.linear().transpose();
+    EXPECT_NEAR(Eigen::AngleAxisd(R).angle() * 180 / M_PI, 10.0, 1e-9);
+    EXPECT_NEAR(std::abs(d.x()), 0.05, 1e-12);  // 5 cm along the table's x axis
+    EXPECT_NEAR(d.y(), 0.0, 1e-12);
+    const SynthFrame f = render_frame(s, 5, SensorParams{SensorKind::Ideal, {}, {}}, 1);
+    int found = 0;
+    for (const auto& pose : f.poses) {
+      if (pose.class_id != o.class_id) continue;
+      ++found;
+      EXPECT_TRUE((s.T_cam_world[5].inverse() * pose.T_cam_obj).isApprox(o.T_world_obj_frames[5]));
+    }
+    EXPECT_EQ(found, 1);
+  }
+  EXPECT_EQ(sliders, 1);
+}
