@@ -111,7 +111,8 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
     for (std::size_t s : mine[t]) joined[t].insert(joined[t].end(), rec.objects[which[s]].points.begin(), rec.objects[which[s]].points.end());
     pts_of[t] = &joined[t];
   }
-  if (params_.track_objects) track_objects(pts_of, existing, out.T_world_cam);
+  std::vector<bool> hold(objects_.size(), false);
+  if (params_.track_objects) track_objects(pts_of, existing, out.T_world_cam, T_world_cam.has_value(), hold);
   for (std::size_t t = 0; t < objects_.size(); ++t) {
     if (mine[t].empty()) continue;
     const std::vector<ObjectPoint>* pts = pts_of[t];
@@ -124,10 +125,11 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
       }
       out.object_ids[which[s]] = obj.id;
     }
-    const Eigen::Isometry3d T_obj_cam = obj.T_world_obj.inverse() * out.T_world_cam;
-    obj.volume.integrate(*pts, frame.intrinsics, T_obj_cam);
     obj.last_frame = frame.index;
     ++obj.frames_seen;
+    if (hold[t]) continue;  // its pose is in doubt (moving?): not fused this frame
+    const Eigen::Isometry3d T_obj_cam = obj.T_world_obj.inverse() * out.T_world_cam;
+    obj.volume.integrate(*pts, frame.intrinsics, T_obj_cam);
     obj.poses.push_back({frame.index, obj.T_world_obj});
     for (const auto& p : *pts) {
       const Eigen::Vector3f w = (T_obj_cam * p.p.cast<double>()).cast<float>();
@@ -145,7 +147,8 @@ FrameFusion Fuser::process(const Frame& frame, const FrameReconstruction& rec,
 }
 
 void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pts, std::size_t existing,
-                          const Eigen::Isometry3d& T_world_cam) {
+                          const Eigen::Isometry3d& T_world_cam, bool camera_known, std::vector<bool>& hold) {
+  hold.assign(objects_.size(), false);
   // 1. Each seen object's pose from its points, predicted by constant velocity once moving.
   std::vector<std::optional<Eigen::Isometry3d>> est(existing);
   for (std::size_t t = 0; t < existing; ++t) {
@@ -181,16 +184,30 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
     for (std::size_t b : still) n += agree(a, b);
     if (n > best_n) best = a, best_n = n;
   }
-  if (best_n >= 2 && 2 * best_n > still.size()) C_inv = motion(best).inverse();
+  const bool consensus = best_n >= 2 && 2 * best_n > still.size();
+  if (consensus) C_inv = motion(best).inverse();
   // 3. An object whose pose left its current one by more than the thresholds is moving.
   for (std::size_t t = 0; t < existing; ++t) {
     if (!est[t]) continue;
     FusedObject& obj = objects_[t];
     if (!obj.moving) {
+      // With a tracked camera only the other objects tell its error from a motion.
+      if (!camera_known && !consensus) {
+        obj.moving_votes = 0;
+        continue;
+      }
       const Eigen::Isometry3d D = C_inv * motion(t);
       const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
       const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
-      if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) continue;
+      if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) {
+        obj.moving_votes = 0;
+        continue;
+      }
+      // Moving once it was off in moving_frames frames in a row; until then it is not fused.
+      if (++obj.moving_votes < params_.motion.moving_frames) {
+        hold[t] = true;
+        continue;
+      }
       obj.moving = true;
     }
     obj.T_world_obj = *est[t];

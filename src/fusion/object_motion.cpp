@@ -156,6 +156,7 @@ void ObjectMotionParams::validate() const {
   if (!(min_inlier_fraction > 0 && min_inlier_fraction <= 1)) bad("min_inlier_fraction must be in (0, 1]");
   if (!(moving_translation > 0)) bad("moving_translation must be > 0");
   if (!(moving_rotation_deg > 0)) bad("moving_rotation_deg must be > 0");
+  if (moving_frames < 1) bad("moving_frames must be >= 1");
 }
 
 ObjectMotionResult align_to_model(const std::vector<ObjectPoint>& points, const SdfGrid& grid, double truncation,

@@ -118,7 +118,11 @@ TEST(Fuser, SlidingObjectGetsItsOwnTrackAndAnUnsmearedModel) {
   EXPECT_FALSE(A.moving);
   EXPECT_TRUE(A.T_world_obj.isApprox(Eigen::Isometry3d::Identity()));
   EXPECT_TRUE(B.moving);
-  ASSERT_EQ(B.poses.size(), 10u);
+  EXPECT_EQ(B.frames_seen, 10u);
+  // Frame 2, the first off its static pose, waits for the confirmation (moving_frames = 2):
+  // not fused, no pose.
+  ASSERT_EQ(B.poses.size(), 9u);
+  EXPECT_TRUE(std::none_of(B.poses.begin(), B.poses.end(), [](const ObjectPoseAt& p) { return p.frame == 2; }));
   double worst = 0;
   for (const auto& p : B.poses) {
     // The sphere's centre moved by shift(t); rotation about its centre is unobservable.

@@ -69,6 +69,7 @@ struct FusedObject {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< Of the samples, object frame.
   Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();  ///< Current pose (object -> world).
   bool moving = false;                ///< Found moving at least once.
+  int moving_votes = 0;               ///< Consecutive frames it seemed to move while static.
   std::vector<ObjectPoseAt> poses;    ///< Its pose in every frame it was fused in (frame order).
   /// Models merged into this one: (their id, frame of the merge).
   std::vector<std::pair<int, std::size_t>> merged;
@@ -118,8 +119,10 @@ class Fuser {
   /// Objects [0, existing) with points this frame: their poses. A static object is found
   /// moving when its motion against the background's apparent motion (the motion most static
   /// objects, at least two, agree on: the camera's error) exceeds the thresholds.
+  /// With a tracked camera (!camera_known) and no such agreement, no object is found moving.
+  /// hold[t]: object t seemed to move but is not confirmed yet (not fused this frame).
   void track_objects(const std::vector<const std::vector<ObjectPoint>*>& pts, std::size_t existing,
-                     const Eigen::Isometry3d& T_world_cam);
+                     const Eigen::Isometry3d& T_world_cam, bool camera_known, std::vector<bool>& hold);
 
   FusionParams params_;
   std::vector<FusedObject> objects_;

@@ -30,6 +30,8 @@ struct ObjectMotionParams {
   /// current one: displacement of its centroid in metres (> 0), or rotation in degrees (> 0).
   double moving_translation = 0.005;
   double moving_rotation_deg = 3.0;
+  /// ... in this many frames in a row (>= 1); the frames before are not fused (pose in doubt).
+  int moving_frames = 2;
   void validate() const;              ///< Throws std::invalid_argument naming the bad value.
 };
 
