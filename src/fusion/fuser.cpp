@@ -157,6 +157,9 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
     Eigen::Isometry3d pred = obj.T_world_obj;
     const std::size_t n = obj.poses.size();
     if (obj.moving && n >= 2) pred = obj.poses[n - 1].T_world_obj * obj.poses[n - 2].T_world_obj.inverse() * obj.T_world_obj;
+    // Not confirmed yet: on from the last unconfirmed pose, at its speed since the previous one.
+    if (!obj.moving && obj.moving_votes > 0)
+      pred = obj.T_candidate * obj.T_candidate_prev.inverse() * obj.T_candidate;
     const ObjectMotionResult r = align_to_model(*pts[t], obj.volume.grid(), params_.tsdf.truncation, obj.samples,
                                                 pred.inverse() * T_world_cam, 1e-3f, params_.motion);
     if (r.ok) est[t] = T_world_cam * r.T_obj_cam.inverse();
@@ -203,6 +206,8 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
         obj.moving_votes = 0;
         continue;
       }
+      obj.T_candidate_prev = obj.moving_votes > 0 ? obj.T_candidate : obj.T_world_obj;
+      obj.T_candidate = *est[t];
       // Moving once it was off in moving_frames frames in a row; until then it is not fused.
       if (++obj.moving_votes < params_.motion.moving_frames) {
         hold[t] = true;

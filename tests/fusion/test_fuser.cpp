@@ -119,10 +119,11 @@ TEST(Fuser, SlidingObjectGetsItsOwnTrackAndAnUnsmearedModel) {
   EXPECT_TRUE(A.T_world_obj.isApprox(Eigen::Isometry3d::Identity()));
   EXPECT_TRUE(B.moving);
   EXPECT_EQ(B.frames_seen, 10u);
-  // Frame 2, the first off its static pose, waits for the confirmation (moving_frames = 2):
-  // not fused, no pose.
-  ASSERT_EQ(B.poses.size(), 9u);
-  EXPECT_TRUE(std::none_of(B.poses.begin(), B.poses.end(), [](const ObjectPoseAt& p) { return p.frame == 2; }));
+  // Frames 2 and 3, the first off its static pose, wait for the confirmation (moving_frames =
+  // 3): not fused, no pose.
+  ASSERT_EQ(FusionParams{}.motion.moving_frames, 3);
+  ASSERT_EQ(B.poses.size(), 8u);
+  EXPECT_TRUE(std::none_of(B.poses.begin(), B.poses.end(), [](const ObjectPoseAt& p) { return p.frame == 2 || p.frame == 3; }));
   double worst = 0;
   for (const auto& p : B.poses) {
     // The sphere's centre moved by shift(t); rotation about its centre is unobservable.

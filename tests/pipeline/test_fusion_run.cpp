@@ -132,7 +132,7 @@ TEST(FusionRun, SlidingObjectHasItsOwnTrackAndAStaticObjectsAccuracy) {
     if (o.moved) {
       ++moved;
       moved_acc = o.mean_mm;
-      EXPECT_EQ(o.track_frames, 11u);  // the first frame off its static pose waits for confirmation
+      EXPECT_EQ(o.track_frames, 10u);  // the first two frames off its static pose wait for confirmation
       EXPECT_LT(o.track_mean_mm, 2.0) << o.class_name;  // tolerance: 2 mm mean, 4 mm worst frame
       EXPECT_LT(o.track_max_mm, 4.0) << o.class_name;
       EXPECT_GT(o.completeness, 0.85) << o.class_name;
@@ -152,10 +152,10 @@ TEST(FusionRun, SlidingObjectHasItsOwnTrackAndAStaticObjectsAccuracy) {
       continue;
     }
     ++with_poses;
-    ASSERT_EQ(o["poses"].size(), 11u);
+    ASSERT_EQ(o["poses"].size(), 10u);
     EXPECT_EQ(o["frames_seen"], 12);
     EXPECT_EQ(o["poses"][0]["T"], (std::vector<double>{0, 0, 0, 0, 0, 0, 1}));
-    EXPECT_DOUBLE_EQ(o["poses"][10]["stamp"].get<double>(), 11.0);
+    EXPECT_DOUBLE_EQ(o["poses"][9]["stamp"].get<double>(), 11.0);
   }
   EXPECT_EQ(with_poses, 1);
 }

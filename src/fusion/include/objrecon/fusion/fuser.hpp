@@ -70,6 +70,8 @@ struct FusedObject {
   Eigen::Isometry3d T_world_obj = Eigen::Isometry3d::Identity();  ///< Current pose (object -> world).
   bool moving = false;                ///< Found moving at least once.
   int moving_votes = 0;               ///< Consecutive frames it seemed to move while static.
+  /// Its last unconfirmed pose (while moving_votes > 0) and the one before (for the prediction).
+  Eigen::Isometry3d T_candidate = Eigen::Isometry3d::Identity(), T_candidate_prev = Eigen::Isometry3d::Identity();
   std::vector<ObjectPoseAt> poses;    ///< Its pose in every frame it was fused in (frame order).
   /// Models merged into this one: (their id, frame of the merge).
   std::vector<std::pair<int, std::size_t>> merged;

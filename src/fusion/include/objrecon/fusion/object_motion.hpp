@@ -31,7 +31,7 @@ struct ObjectMotionParams {
   double moving_translation = 0.005;
   double moving_rotation_deg = 3.0;
   /// ... in this many frames in a row (>= 1); the frames before are not fused (pose in doubt).
-  int moving_frames = 2;
+  int moving_frames = 3;
   void validate() const;              ///< Throws std::invalid_argument naming the bad value.
 };
 
