@@ -7,6 +7,9 @@ add_library(objrecon_fusion
   association.cpp
   fuser.cpp
   model_projection.cpp
+  fuser_merge.cpp
+  object_motion.cpp
+  tsdf_merge.cpp
 )
 add_library(objrecon::fusion ALIAS objrecon_fusion)
 target_include_directories(objrecon_fusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
