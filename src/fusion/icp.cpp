@@ -1,7 +1,9 @@
 #include "objrecon/fusion/icp.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 #include "objrecon/core/camera.hpp"
@@ -33,23 +35,38 @@ DepthImage downsample(const DepthImage& d, double jump) {
 /// Edge-preserving 3x3 mean: the valid neighbours within `jump` of the centre.
 DepthImage smooth(const DepthImage& d, double jump) {
   DepthImage out(d.width, d.height, 0.0f);
-  for (int v = 0; v < d.height; ++v)
+  const auto j = static_cast<float>(jump);
+  const auto w = static_cast<std::ptrdiff_t>(d.width);
+  for (int v = 0; v < d.height; ++v) {
+    const bool inner_row = v > 0 && v + 1 < d.height;
     for (int u = 0; u < d.width; ++u) {
       const float c = d.at(u, v);
       if (c <= 0) continue;
       float sum = 0;
       int n = 0;
-      for (int dv = -1; dv <= 1; ++dv)
-        for (int du = -1; du <= 1; ++du) {
-          if (!d.inside(u + du, v + dv)) continue;
-          const float z = d.at(u + du, v + dv);
-          if (z > 0 && std::abs(z - c) <= jump) {
+      if (inner_row && u > 0 && u + 1 < d.width) {
+        const float* r = &d.data[d.index(u, v)];
+        for (const std::ptrdiff_t o : {-w - 1, -w, -w + 1, std::ptrdiff_t{-1}, std::ptrdiff_t{0}, std::ptrdiff_t{1}, w - 1, w, w + 1}) {
+          const float z = r[o];
+          if (z > 0 && std::abs(z - c) <= j) {
             sum += z;
             ++n;
           }
         }
+      } else {
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) {
+            if (!d.inside(u + du, v + dv)) continue;
+            const float z = d.at(u + du, v + dv);
+            if (z > 0 && std::abs(z - c) <= j) {
+              sum += z;
+              ++n;
+            }
+          }
+      }
       out.at(u, v) = sum / static_cast<float>(n);
     }
+  }
   return out;
 }
 
@@ -134,42 +151,70 @@ IcpResult align(const std::vector<VertexMap>& ref, const std::vector<VertexMap>&
   IcpResult res;
   res.T_ref_cur = initial;
   const float cos_max = static_cast<float>(std::cos(params.max_normal_deg * M_PI / 180.0));
+  const auto max_pair2 = static_cast<float>(params.max_pair_distance * params.max_pair_distance);
+  std::vector<std::uint32_t> valid_px;  // pixels of the current level with a normal
   for (int l = static_cast<int>(ref.size()) - 1; l >= 0; --l) {
     const VertexMap &R = ref[static_cast<std::size_t>(l)], &C = cur[static_cast<std::size_t>(l)];
     const double gate = std::max(params.min_distance, params.max_distance / std::pow(2.0, (static_cast<int>(ref.size()) - 1 - l)));
-    std::size_t valid = 0;
-    for (const auto& n : C.n) valid += n.z() != 0 || n.x() != 0 || n.y() != 0;
+    const auto gatef = static_cast<float>(gate);
+    valid_px.clear();
+    for (std::size_t i = 0; i < C.n.size(); ++i)
+      if (C.n[i].squaredNorm() != 0) valid_px.push_back(static_cast<std::uint32_t>(i));
+    const std::size_t valid = valid_px.size();
+    const auto fx = static_cast<float>(R.K.fx), fy = static_cast<float>(R.K.fy), cx = static_cast<float>(R.K.cx),
+               cy = static_cast<float>(R.K.cy), sk = static_cast<float>(R.K.skew);
     for (int it = 0; it < params.iterations[static_cast<std::size_t>(l)]; ++it) {
+      // Normal equations: upper triangle of J J^T and J r, summed per chunk in float and
+      // across chunks in double.
       Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
       std::size_t pairs = 0;
       double sq = 0;
       const Eigen::Matrix3f Rm = res.T_ref_cur.linear().cast<float>();
       const Eigen::Vector3f tm = res.T_ref_cur.translation().cast<float>();
-      for (std::size_t i = 0; i < C.p.size(); ++i) {
-        const Eigen::Vector3f& nc = C.n[i];
-        if (nc.squaredNorm() == 0) continue;
-        const Eigen::Vector3f q = Rm * C.p[i] + tm;
-        if (q.z() <= 0) continue;
-        const Eigen::Vector2d uv = project(R.K, q.cast<double>());
-        const int u = static_cast<int>(std::floor(uv.x() + 0.5)), v = static_cast<int>(std::floor(uv.y() + 0.5));
-        if (u < 0 || v < 0 || u >= R.width || v >= R.height) continue;
-        const std::size_t j = static_cast<std::size_t>(v) * static_cast<std::size_t>(R.width) + static_cast<std::size_t>(u);
-        const Eigen::Vector3f& nr = R.n[j];
-        if (nr.squaredNorm() == 0) continue;
-        const Eigen::Vector3f diff = q - R.p[j];
-        const double r = nr.dot(diff);
-        // Projective pairs on surfaces seen at a grazing angle lie far apart along the
-        // surface even when aligned, so the gate is on the point-to-plane distance.
-        if (std::abs(r) > gate || diff.norm() > params.max_pair_distance || nr.dot(Rm * nc) < cos_max) continue;
-        Eigen::Matrix<double, 6, 1> J;
-        J.head<3>() = nr.cast<double>();
-        J.tail<3>() = q.cast<double>().cross(nr.cast<double>());
-        A.noalias() += J * J.transpose();
-        b.noalias() += J * r;
-        sq += r * r;
-        ++pairs;
+      constexpr std::size_t kChunk = 512;
+      for (std::size_t c0 = 0; c0 < valid_px.size(); c0 += kChunk) {
+        float acc[27] = {};
+        float sqc = 0;
+        const std::size_t c1 = std::min(valid_px.size(), c0 + kChunk);
+        for (std::size_t t = c0; t < c1; ++t) {
+          const std::size_t i = valid_px[t];
+          const Eigen::Vector3f q = Rm * C.p[i] + tm;
+          if (q.z() <= 0) continue;
+          const float iz = 1.0f / q.z();
+          const float x = fx * q.x() * iz + sk * q.y() * iz + cx, y = fy * q.y() * iz + cy;
+          const int u = static_cast<int>(std::floor(x + 0.5f)), v = static_cast<int>(std::floor(y + 0.5f));
+          if (u < 0 || v < 0 || u >= R.width || v >= R.height) continue;
+          const std::size_t j = static_cast<std::size_t>(v) * static_cast<std::size_t>(R.width) + static_cast<std::size_t>(u);
+          const Eigen::Vector3f& nr = R.n[j];
+          if (nr.squaredNorm() == 0) continue;
+          const Eigen::Vector3f diff = q - R.p[j];
+          const float r = nr.dot(diff);
+          // Projective pairs on surfaces seen at a grazing angle lie far apart along the
+          // surface even when aligned, so the gate is on the point-to-plane distance.
+          if (std::abs(r) > gatef || diff.squaredNorm() > max_pair2 || nr.dot(Rm * C.n[i]) < cos_max) continue;
+          float J[6];
+          J[0] = nr.x();
+          J[1] = nr.y();
+          J[2] = nr.z();
+          const Eigen::Vector3f qn = q.cross(nr);
+          J[3] = qn.x();
+          J[4] = qn.y();
+          J[5] = qn.z();
+          int e = 0;
+          for (int a = 0; a < 6; ++a)
+            for (int c = a; c < 6; ++c) acc[e++] += J[a] * J[c];
+          for (int a = 0; a < 6; ++a) acc[21 + a] += J[a] * r;
+          sqc += r * r;
+          ++pairs;
+        }
+        int e = 0;
+        for (int a = 0; a < 6; ++a)
+          for (int c = a; c < 6; ++c) A(a, c) += acc[e++];
+        for (int a = 0; a < 6; ++a) b(a) += acc[21 + a];
+        sq += sqc;
       }
+      A.triangularView<Eigen::StrictlyLower>() = A.transpose().triangularView<Eigen::StrictlyLower>();
       if (pairs < params.min_pairs) break;
       Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(A);
       if (ldlt.info() != Eigen::Success) break;

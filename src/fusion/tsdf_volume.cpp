@@ -11,80 +11,51 @@
 namespace objrecon::fusion {
 namespace {
 
-/// One frame's kept points of an object as a small dense depth patch (bbox of the pixels).
-struct DepthPatch {
-  int u0 = 0, v0 = 0, w = 0, h = 0;
-  std::vector<float> z;  ///< Metres, 0 = no point within the fill radius.
-  std::vector<Rgb8> c;
-  [[nodiscard]] bool lookup(int u, int v, float& depth, Rgb8& color) const {
-    const int x = u - u0, y = v - v0;
-    if (x < 0 || y < 0 || x >= w || y >= h) return false;
-    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
-    if (z[i] <= 0) return false;
-    depth = z[i];
-    color = c[i];
-    return true;
-  }
-};
-
-DepthPatch make_patch(const std::vector<ObjectPoint>& points, double radius_px) {
-  DepthPatch p;
-  const int radius = static_cast<int>(std::ceil(radius_px));
-  const double r2 = radius_px * radius_px;
-  int u0 = std::numeric_limits<int>::max(), v0 = u0, u1 = -1, v1 = -1;
-  for (const auto& q : points) {
-    u0 = std::min<int>(u0, q.u);
-    v0 = std::min<int>(v0, q.v);
-    u1 = std::max<int>(u1, q.u);
-    v1 = std::max<int>(v1, q.v);
-  }
-  p.u0 = u0 - radius;
-  p.v0 = v0 - radius;
-  p.w = u1 - u0 + 1 + 2 * radius;
-  p.h = v1 - v0 + 1 + 2 * radius;
-  const std::size_t n = static_cast<std::size_t>(p.w) * static_cast<std::size_t>(p.h);
-  std::vector<float> sparse(n, 0.0f);
-  std::vector<Rgb8> sc(n);
-  for (const auto& q : points) {
-    if (!(q.p.z() > 0)) continue;
-    const std::size_t i = static_cast<std::size_t>(q.v - p.v0) * static_cast<std::size_t>(p.w) +
-                          static_cast<std::size_t>(q.u - p.u0);
-    sparse[i] = q.p.z();
-    sc[i] = q.color;
-  }
-  p.z.assign(n, 0.0f);
-  p.c.assign(n, Rgb8{});
-  for (int y = 0; y < p.h; ++y) {
-    for (int x = 0; x < p.w; ++x) {
-      int best = std::numeric_limits<int>::max();
-      std::size_t bi = 0;
-      for (int dy = -radius; dy <= radius; ++dy) {
-        const int yy = y + dy;
-        if (yy < 0 || yy >= p.h) continue;
-        for (int dx = -radius; dx <= radius; ++dx) {
-          const int xx = x + dx;
-          if (xx < 0 || xx >= p.w) continue;
-          const std::size_t i = static_cast<std::size_t>(yy) * static_cast<std::size_t>(p.w) + static_cast<std::size_t>(xx);
-          const int d2 = dx * dx + dy * dy;
-          if (sparse[i] > 0 && d2 < best) {
-            best = d2;
-            bi = i;
-          }
-        }
-      }
-      if (best <= r2) {
-        const std::size_t o = static_cast<std::size_t>(y) * static_cast<std::size_t>(p.w) + static_cast<std::size_t>(x);
-        p.z[o] = sparse[bi];
-        p.c[o] = sc[bi];
-      }
-    }
-  }
-  return p;
-}
+constexpr int kB = kTsdfBlock;
+/// Cubes are visited from this many truncations in front of each point (free space is carved
+/// there) to one truncation behind it.
+constexpr double kFront = 1.0;
 
 Rgb8 to_rgb8(const Eigen::Vector3f& c) {
   auto b = [](float x) { return static_cast<std::uint8_t>(std::clamp(std::lround(x), 0L, 255L)); };
   return {b(c.x()), b(c.y()), b(c.z())};
+}
+
+/// floor(a / kB) for any sign.
+int cube_of(int a) { return a >= 0 ? a / kB : -((-a + kB - 1) / kB); }
+
+/// Dense grid of the observed voxels (weight > 0 or not) of a sparse volume.
+SdfGrid to_grid(const TsdfParams& prm, const std::vector<Eigen::Vector3i>& coords, const std::vector<float>& sdf,
+                const std::vector<float>& weight, const std::vector<Eigen::Vector3f>& cavg) {
+  SdfGrid g;
+  g.voxel_size = prm.voxel_size;
+  if (coords.empty()) return g;
+  Eigen::Vector3i lo = coords[0], hi = coords[0];
+  for (const auto& c : coords) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  g.nx = (hi.x() - lo.x() + 1) * kB;
+  g.ny = (hi.y() - lo.y() + 1) * kB;
+  g.nz = (hi.z() - lo.z() + 1) * kB;
+  g.origin = prm.voxel_size * (kB * lo).cast<double>();
+  g.sdf.assign(g.size(), static_cast<float>(prm.truncation));
+  g.weight.assign(g.size(), 0.0f);
+  g.color.assign(g.size(), Rgb8{});
+  const std::size_t cube = static_cast<std::size_t>(kB) * kB * kB;
+  for (std::size_t b = 0; b < coords.size(); ++b) {
+    const Eigen::Vector3i o = kB * (coords[b] - lo);
+    for (int z = 0; z < kB; ++z)
+      for (int y = 0; y < kB; ++y)
+        for (int x = 0; x < kB; ++x) {
+          const std::size_t s = b * cube + static_cast<std::size_t>((z * kB + y) * kB + x);
+          const std::size_t d = g.index(o.x() + x, o.y() + y, o.z() + z);
+          g.sdf[d] = sdf[s];
+          g.weight[d] = weight[s];
+          if (weight[s] > 0) g.color[d] = to_rgb8(cavg[s]);
+        }
+  }
+  return g;
 }
 
 }  // namespace
@@ -99,75 +70,94 @@ void TsdfParams::validate() const {
   if (fill_radius_px < 0) bad("fill_radius_px must be >= 0");
 }
 
-TsdfVolume::TsdfVolume(const TsdfParams& params) : params_(params) {
-  params_.validate();
-  grid_.voxel_size = params_.voxel_size;
+TsdfVolume::TsdfVolume(const TsdfParams& params) : params_(params) { params_.validate(); }
+
+void TsdfVolume::fill_patch(const std::vector<ObjectPoint>& points) {
+  Scratch& p = scratch_;
+  const int radius = static_cast<int>(std::ceil(params_.fill_radius_px));
+  const double r2 = params_.fill_radius_px * params_.fill_radius_px;
+  int u0 = std::numeric_limits<int>::max(), v0 = u0, u1 = -1, v1 = -1;
+  for (const auto& q : points) {
+    u0 = std::min<int>(u0, q.u);
+    v0 = std::min<int>(v0, q.v);
+    u1 = std::max<int>(u1, q.u);
+    v1 = std::max<int>(v1, q.v);
+  }
+  p.u0 = u0 - radius;
+  p.v0 = v0 - radius;
+  p.w = u1 - u0 + 1 + 2 * radius;
+  p.h = v1 - v0 + 1 + 2 * radius;
+  const std::size_t n = static_cast<std::size_t>(p.w) * static_cast<std::size_t>(p.h);
+  const auto at = [&p](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(p.w) + static_cast<std::size_t>(x);
+  };
+  p.sparse.assign(n, 0.0f);
+  p.sc.resize(n);
+  for (const auto& q : points) {
+    if (!(q.p.z() > 0)) continue;
+    const std::size_t i = at(q.u - p.u0, q.v - p.v0);
+    p.sparse[i] = q.p.z();
+    p.sc[i] = q.color;
+  }
+  // Each pixel takes the nearest point within the radius, ties to the first in row-major
+  // order; scattered from the points (which all lie inside the border of `radius`).
+  p.best.assign(n, std::numeric_limits<int>::max());
+  p.from.resize(n);
+  for (int y = radius; y + radius < p.h; ++y)
+    for (int x = radius; x + radius < p.w; ++x) {
+      const std::size_t i = at(x, y);
+      if (!(p.sparse[i] > 0)) continue;
+      for (int dy = -radius; dy <= radius; ++dy)
+        for (int dx = -radius; dx <= radius; ++dx) {
+          const int d2 = dx * dx + dy * dy;
+          if (d2 > r2) continue;
+          const std::size_t o = at(x + dx, y + dy);
+          if (d2 < p.best[o] || (d2 == p.best[o] && i < p.from[o])) {
+            p.best[o] = d2;
+            p.from[o] = static_cast<std::uint32_t>(i);
+          }
+        }
+    }
+  p.z.assign(n, 0.0f);
+  p.c.resize(n);
+  for (std::size_t o = 0; o < n; ++o)
+    if (p.best[o] != std::numeric_limits<int>::max()) {
+      p.z[o] = p.sparse[p.from[o]];
+      p.c[o] = p.sc[p.from[o]];
+    }
 }
 
-void TsdfVolume::ensure_contains(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const double vs = params_.voxel_size;
-  Eigen::Vector3i need_lo, need_hi;
-  for (int a = 0; a < 3; ++a) {
-    need_lo[a] = static_cast<int>(std::floor(lo[a] / vs));
-    need_hi[a] = static_cast<int>(std::ceil(hi[a] / vs));
-  }
-  Eigen::Vector3i cur_lo = Eigen::Vector3i::Zero(), cur_hi = Eigen::Vector3i::Constant(-1);
-  if (grid_.size() > 0) {
-    for (int a = 0; a < 3; ++a) cur_lo[a] = static_cast<int>(std::lround(grid_.origin[a] / vs));
-    cur_hi = cur_lo + Eigen::Vector3i(grid_.nx - 1, grid_.ny - 1, grid_.nz - 1);
-    if ((need_lo.array() >= cur_lo.array()).all() && (need_hi.array() <= cur_hi.array()).all()) return;
-  }
-  const int m = static_cast<int>(std::ceil(params_.margin / vs));
-  Eigen::Vector3i new_lo = need_lo, new_hi = need_hi;
-  for (int a = 0; a < 3; ++a) {
-    if (grid_.size() == 0) {
-      new_lo[a] -= m;
-      new_hi[a] += m;
-    } else {
-      // Grow by the margin plus a quarter of the current size, so that a slowly revealed
-      // object does not reallocate the grid every frame; only the margin if that is too big.
-      const int n = cur_hi[a] - cur_lo[a] + 1;
-      for (const int grow : {m + n / 4, m}) {
-        new_lo[a] = need_lo[a] < cur_lo[a] ? need_lo[a] - grow : cur_lo[a];
-        new_hi[a] = need_hi[a] > cur_hi[a] ? need_hi[a] + grow : cur_hi[a];
-        if ((new_hi[a] - new_lo[a]) * vs <= params_.max_extent) break;
-      }
+void TsdfVolume::ensure_index(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi) {
+  const Eigen::Vector3i cur_hi = index_lo_ + index_dim_ - Eigen::Vector3i::Ones();
+  if (!block_index_.empty() && (lo.array() >= index_lo_.array()).all() && (hi.array() <= cur_hi.array()).all()) return;
+  Eigen::Vector3i nlo = lo, nhi = hi;
+  if (!block_index_.empty()) {
+    // Grow by a few cubes beyond what is needed, so that a slowly revealed object rarely regrows.
+    for (int a = 0; a < 3; ++a) {
+      nlo[a] = lo[a] < index_lo_[a] ? lo[a] - 2 : index_lo_[a];
+      nhi[a] = hi[a] > cur_hi[a] ? hi[a] + 2 : cur_hi[a];
     }
-    if ((new_hi[a] - new_lo[a]) * vs > params_.max_extent)
-      throw std::invalid_argument("TsdfVolume: object larger than max_extent (" +
-                                  std::to_string(params_.max_extent) + " m)");
   }
-  SdfGrid g;
-  g.voxel_size = vs;
-  g.nx = new_hi.x() - new_lo.x() + 1;
-  g.ny = new_hi.y() - new_lo.y() + 1;
-  g.nz = new_hi.z() - new_lo.z() + 1;
-  g.origin = vs * new_lo.cast<double>();
-  g.sdf.assign(g.size(), static_cast<float>(params_.truncation));
-  g.weight.assign(g.size(), 0.0f);
-  g.color.assign(g.size(), Rgb8{});
-  std::vector<Eigen::Vector3f> cavg(g.size(), Eigen::Vector3f::Zero());
-  if (grid_.size() > 0) {
-    const Eigen::Vector3i off = cur_lo - new_lo;
-    for (int k = 0; k < grid_.nz; ++k)
-      for (int j = 0; j < grid_.ny; ++j)
-        for (int i = 0; i < grid_.nx; ++i) {
-          const std::size_t s = grid_.index(i, j, k), d = g.index(i + off.x(), j + off.y(), k + off.z());
-          g.sdf[d] = grid_.sdf[s];
-          g.weight[d] = grid_.weight[s];
-          g.color[d] = grid_.color[s];
-          cavg[d] = color_avg_[s];
-        }
+  const Eigen::Vector3i dim = nhi - nlo + Eigen::Vector3i::Ones();
+  std::vector<std::int32_t> idx(static_cast<std::size_t>(dim.x()) * static_cast<std::size_t>(dim.y()) *
+                                    static_cast<std::size_t>(dim.z()),
+                                -1);
+  for (std::size_t b = 0; b < block_coord_.size(); ++b) {
+    const Eigen::Vector3i c = block_coord_[b] - nlo;
+    idx[(static_cast<std::size_t>(c.z()) * static_cast<std::size_t>(dim.y()) + static_cast<std::size_t>(c.y())) *
+            static_cast<std::size_t>(dim.x()) +
+        static_cast<std::size_t>(c.x())] = static_cast<std::int32_t>(b);
   }
-  grid_ = std::move(g);
-  color_avg_ = std::move(cavg);
+  block_index_ = std::move(idx);
+  index_lo_ = nlo;
+  index_dim_ = dim;
 }
 
 std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const Intrinsics& K,
                                   const Eigen::Isometry3d& T_world_cam) {
   if (points.empty()) return 0;
   K.validate();
-  const double tr = params_.truncation;
+  const double tr = params_.truncation, vs = params_.voxel_size;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
   Eigen::Vector3d hi = -lo;
   for (const auto& q : points) {
@@ -177,52 +167,112 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
   }
   lo.array() -= tr;
   hi.array() += tr;
-  ensure_contains(lo, hi);
-  const DepthPatch patch = make_patch(points, params_.fill_radius_px);
+  // The voxels of the box (absolute voxel indices: centres at vs * index).
+  Eigen::Vector3i v0, v1;
+  for (int a = 0; a < 3; ++a) {
+    v0[a] = static_cast<int>(std::floor(lo[a] / vs));
+    v1[a] = static_cast<int>(std::ceil(hi[a] / vs));
+  }
+  const Eigen::Vector3i s_lo = integrations_ ? seen_lo_.cwiseMin(v0) : v0;
+  const Eigen::Vector3i s_hi = integrations_ ? seen_hi_.cwiseMax(v1) : v1;
+  if (((s_hi - s_lo).cast<double>() * vs).maxCoeff() > params_.max_extent)
+    throw std::invalid_argument("TsdfVolume: object larger than max_extent (" + std::to_string(params_.max_extent) + " m)");
+  seen_lo_ = s_lo;
+  seen_hi_ = s_hi;
+  ++integrations_;
+  ensure_index(Eigen::Vector3i(cube_of(v0.x()), cube_of(v0.y()), cube_of(v0.z())),
+               Eigen::Vector3i(cube_of(v1.x()), cube_of(v1.y()), cube_of(v1.z())));
+  fill_patch(points);
+
+  // The cubes that a voxel within the truncation of a point can lie in. Such a voxel projects
+  // within fill_radius_px (+ rounding) of the point's pixel and lies within +-truncation of its
+  // depth, so it is inside the box of the ray segment at depths z +- truncation, widened
+  // sideways by (radius + 1) pixels at that depth, plus a voxel. Cubes are allocated here.
+  const auto stamp = static_cast<std::uint32_t>(integrations_);
+  scratch_.cubes.clear();
+  const double side = (std::ceil(params_.fill_radius_px) + 1.0) / std::min(std::abs(K.fx), std::abs(K.fy));
+  for (const auto& q : points) {
+    const double z = q.p.z();
+    if (!(z > 0)) continue;
+    const Eigen::Vector3d pc = q.p.cast<double>();
+    const Eigen::Vector3d a = T_world_cam * (pc * (std::max(z - kFront * tr, 0.0) / z)), b = T_world_cam * (pc * ((z + tr) / z));
+    const double m = side * (z + tr) + vs;
+    Eigen::Vector3i c0, c1;
+    for (int ax = 0; ax < 3; ++ax) {
+      const int w0 = std::max(v0[ax], static_cast<int>(std::floor((std::min(a[ax], b[ax]) - m) / vs)));
+      const int w1 = std::min(v1[ax], static_cast<int>(std::ceil((std::max(a[ax], b[ax]) + m) / vs)));
+      c0[ax] = cube_of(w0) - index_lo_[ax];
+      c1[ax] = cube_of(w1) - index_lo_[ax];
+    }
+    for (int ck = c0.z(); ck <= c1.z(); ++ck)
+      for (int cj = c0.y(); cj <= c1.y(); ++cj)
+        for (int ci = c0.x(); ci <= c1.x(); ++ci) {
+          std::int32_t& id = block_index_[(static_cast<std::size_t>(ck) * static_cast<std::size_t>(index_dim_.y()) +
+                                           static_cast<std::size_t>(cj)) *
+                                              static_cast<std::size_t>(index_dim_.x()) +
+                                          static_cast<std::size_t>(ci)];
+          if (id < 0) {
+            id = static_cast<std::int32_t>(block_coord_.size());
+            block_coord_.push_back(index_lo_ + Eigen::Vector3i(ci, cj, ck));
+            block_stamp_.push_back(0);
+            sdf_.resize(sdf_.size() + kCubeVoxels, static_cast<float>(tr));
+            weight_.resize(weight_.size() + kCubeVoxels, 0.0f);
+            color_avg_.resize(color_avg_.size() + kCubeVoxels, Eigen::Vector3f::Zero());
+          }
+          if (block_stamp_[static_cast<std::size_t>(id)] == stamp) continue;
+          block_stamp_[static_cast<std::size_t>(id)] = stamp;
+          scratch_.cubes.push_back(id);
+        }
+  }
+
+  const Scratch& patch = scratch_;
   const Eigen::Isometry3d T_cam_world = T_world_cam.inverse();
-  const double vs = params_.voxel_size;
-  auto to_index = [&](double x, int a, bool up) {
-    const double f = (x - grid_.origin[a]) / vs;
-    return static_cast<int>(up ? std::ceil(f) : std::floor(f));
-  };
-  const int i0 = std::max(0, to_index(lo.x(), 0, false)), i1 = std::min(grid_.nx - 1, to_index(hi.x(), 0, true));
-  const int j0 = std::max(0, to_index(lo.y(), 1, false)), j1 = std::min(grid_.ny - 1, to_index(hi.y(), 1, true));
-  const int k0 = std::max(0, to_index(lo.z(), 2, false)), k1 = std::min(grid_.nz - 1, to_index(hi.z(), 2, true));
   const Eigen::Vector3d step = T_cam_world.linear().col(0) * vs;
   const float wmax = params_.max_weight;
   std::size_t updated = 0;
-  for (int k = k0; k <= k1; ++k) {
-    for (int j = j0; j <= j1; ++j) {
-      Eigen::Vector3d pc = T_cam_world * grid_.center(i0, j, k);
-      for (int i = i0; i <= i1; ++i, pc += step) {
-        if (pc.z() <= 1e-6) continue;
-        const Eigen::Vector2d uv = project(K, pc);
-        float z = 0;
-        Rgb8 col;
-        if (!patch.lookup(static_cast<int>(std::floor(uv.x() + 0.5)), static_cast<int>(std::floor(uv.y() + 0.5)), z, col)) continue;
-        // Distance along the ray: the depth difference scaled by the ray's length per unit depth.
-        const double ray = std::sqrt(1.0 + (pc.x() * pc.x() + pc.y() * pc.y()) / (pc.z() * pc.z()));
-        const double d = (static_cast<double>(z) - pc.z()) * ray;
-        if (d < -tr) continue;
-        const float dt = static_cast<float>(std::min(d, tr));
-        const std::size_t idx = grid_.index(i, j, k);
-        float& w = grid_.weight[idx];
-        grid_.sdf[idx] = (grid_.sdf[idx] * w + dt) / (w + 1.0f);
-        Eigen::Vector3f& ca = color_avg_[idx];
-        ca = (ca * w + Eigen::Vector3f(col.r, col.g, col.b)) / (w + 1.0f);
-        grid_.color[idx] = to_rgb8(ca);
-        w = std::min(w + 1.0f, wmax);
-        ++updated;
+  for (const std::int32_t id : scratch_.cubes) {
+    const Eigen::Vector3i base = kB * block_coord_[static_cast<std::size_t>(id)];
+    const int ia = std::max(v0.x(), base.x()), ib = std::min(v1.x(), base.x() + kB - 1);
+    const int ja = std::max(v0.y(), base.y()), jb = std::min(v1.y(), base.y() + kB - 1);
+    const int ka = std::max(v0.z(), base.z()), kb = std::min(v1.z(), base.z() + kB - 1);
+    const std::size_t off = static_cast<std::size_t>(id) * kCubeVoxels;
+    for (int k = ka; k <= kb; ++k) {
+      for (int j = ja; j <= jb; ++j) {
+        Eigen::Vector3d pc = T_cam_world * (vs * Eigen::Vector3d(ia, j, k));
+        std::size_t idx = off + static_cast<std::size_t>(((k - base.z()) * kB + (j - base.y())) * kB + (ia - base.x()));
+        for (int i = ia; i <= ib; ++i, pc += step, ++idx) {
+          if (pc.z() <= 1e-6) continue;
+          const Eigen::Vector2d uv = project(K, pc);
+          const int x = static_cast<int>(std::floor(uv.x() + 0.5)) - patch.u0;
+          const int y = static_cast<int>(std::floor(uv.y() + 0.5)) - patch.v0;
+          if (x < 0 || y < 0 || x >= patch.w || y >= patch.h) continue;
+          const std::size_t pi = static_cast<std::size_t>(y) * static_cast<std::size_t>(patch.w) + static_cast<std::size_t>(x);
+          const float z = patch.z[pi];
+          if (!(z > 0)) continue;
+          // Distance along the ray: the depth difference scaled by the ray's length per unit depth.
+          const double ray = std::sqrt(1.0 + (pc.x() * pc.x() + pc.y() * pc.y()) / (pc.z() * pc.z()));
+          const double d = (static_cast<double>(z) - pc.z()) * ray;
+          if (d < -tr) continue;
+          const float dt = static_cast<float>(std::min(d, tr));
+          const Rgb8 col = patch.c[pi];
+          float& w = weight_[idx];
+          sdf_[idx] = (sdf_[idx] * w + dt) / (w + 1.0f);
+          Eigen::Vector3f& ca = color_avg_[idx];
+          ca = (ca * w + Eigen::Vector3f(col.r, col.g, col.b)) / (w + 1.0f);
+          w = std::min(w + 1.0f, wmax);
+          ++updated;
+        }
       }
     }
   }
-  ++integrations_;
   return updated;
 }
 
+SdfGrid TsdfVolume::grid() const { return to_grid(params_, block_coord_, sdf_, weight_, color_avg_); }
+
 std::vector<FusedPoint> TsdfVolume::extract_points(float min_weight) const {
   std::vector<FusedPoint> out;
-  const SdfGrid& g = grid_;
+  const SdfGrid g = grid();
   if (g.size() == 0) return out;
   const float vs = static_cast<float>(g.voxel_size);
   const float wmin = std::max(min_weight, 1e-6f);

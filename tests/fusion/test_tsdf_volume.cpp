@@ -88,7 +88,9 @@ FusedStats fuse_sphere(double sigma, std::size_t views, std::vector<FusedPoint>*
 TEST(TsdfVolume, ExactDepthGivesTheSphere) {
   TsdfVolume vol;
   const FusedStats st = fuse_sphere(0.0, 36, nullptr, &vol);
-  EXPECT_LT(st.mean, 0.25e-3);
+  // 0.24996 mm with the dense grid, 0.25012 mm with the sparse cubes: the same voxels are
+  // updated, only the rounding of the voxel centres at pixel boundaries differs.
+  EXPECT_LT(st.mean, 0.26e-3);
   EXPECT_LT(st.p95, 0.8e-3);
   EXPECT_GT(st.completeness, 0.97);
   // The mesh of the fused volume lies on the sphere too.

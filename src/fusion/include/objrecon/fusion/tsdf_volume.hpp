@@ -15,7 +15,7 @@ struct TsdfParams {
   double voxel_size = 0.002;   ///< Edge of a voxel (> 0).
   double truncation = 0.008;   ///< Signed distances are clamped to +-truncation (>= 2 voxels).
   float max_weight = 64.0f;    ///< Running-average weights saturate here (> 0): old views fade.
-  double margin = 0.02;        ///< Space added around the observed points when the grid grows.
+  double margin = 0.02;        ///< Unused since the volume became sparse (kept for source compatibility; >= 0).
   double max_extent = 1.0;     ///< Largest grid side allowed; an object larger than this throws.
   /// Kept points are sparse (VJTR's stride lattice): a voxel that projects onto a pixel without
   /// a point takes the nearest point within this many pixels (>= 0; 1.5 covers the stride
@@ -53,17 +53,24 @@ struct SdfGrid {
   [[nodiscard]] std::size_t size() const { return static_cast<std::size_t>(nx) * ny * nz; }
 };
 
+/// Sparse storage: cubes of kTsdfBlock^3 voxels (16 mm at 2 mm voxels) allocated where the
+/// truncation band of some frame's points passes, found through a dense index over the cube
+/// lattice; nothing is reallocated or copied when the object grows.
+inline constexpr int kTsdfBlock = 8;
+
 class TsdfVolume {
  public:
   explicit TsdfVolume(const TsdfParams& params = {});
 
   /// Integrates one frame's kept points of this object (camera frame, each with its pixel),
-  /// seen by a camera with intrinsics K at pose T_world_cam. The grid first grows to hold
-  /// every point plus the margin. Each voxel within the points' box (+- truncation) is
-  /// projected into the frame; its signed distance along the ray is the depth of the point
-  /// at (or nearest to, within fill_radius_px) that pixel minus the voxel's depth, truncated;
-  /// voxels more than the truncation behind the surface are left alone. Returns the number of
-  /// voxels updated. Throws std::invalid_argument when the object would exceed max_extent.
+  /// seen by a camera with intrinsics K at pose T_world_cam. The voxels visited are those within
+  /// the points' box (+- truncation) that lie in a cube touched by the truncation band of some
+  /// point's ray (free space far in front of every point is not visited). Each is projected
+  /// into the frame; its signed distance along the ray is the depth of the point at (or nearest
+  /// to, within fill_radius_px) that pixel minus the voxel's depth, truncated; voxels more than
+  /// the truncation behind the surface are left alone. Returns the number of voxels updated.
+  /// Throws std::invalid_argument (and changes nothing) when the box of everything integrated
+  /// would exceed max_extent.
   std::size_t integrate(const std::vector<ObjectPoint>& points, const Intrinsics& K,
                         const Eigen::Isometry3d& T_world_cam);
 
@@ -72,17 +79,44 @@ class TsdfVolume {
   /// `min_weight`: both voxels need at least this weight.
   [[nodiscard]] std::vector<FusedPoint> extract_points(float min_weight = 1.0f) const;
 
-  [[nodiscard]] const SdfGrid& grid() const { return grid_; }
+  /// The fused voxels as a dense grid over the box of the allocated cubes (built on each call;
+  /// unallocated voxels read +truncation with weight 0). Empty before the first integration.
+  [[nodiscard]] SdfGrid grid() const;
   [[nodiscard]] const TsdfParams& params() const { return params_; }
   [[nodiscard]] std::size_t integrations() const { return integrations_; }
+  /// Number of allocated cubes of kTsdfBlock^3 voxels.
+  [[nodiscard]] std::size_t blocks() const { return block_coord_.size(); }
 
  private:
-  /// Grows the grid (keeping what is fused) so that the world box [lo, hi] is inside.
-  void ensure_contains(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+  static constexpr std::size_t kCubeVoxels = static_cast<std::size_t>(kTsdfBlock) * kTsdfBlock * kTsdfBlock;
+  /// Grows the cube index so that cubes [lo, hi] (cube coordinates) are inside.
+  void ensure_index(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi);
+  /// Fills scratch_'s patch from the points (fill_radius_px).
+  void fill_patch(const std::vector<ObjectPoint>& points);
+
+  /// Reused from frame to frame (no allocation once sizes settle): the frame's points as a
+  /// dense depth patch over their pixel box, and the cubes visited.
+  struct Scratch {
+    int u0 = 0, v0 = 0, w = 0, h = 0;
+    std::vector<float> z, sparse;     ///< Filled / raw depth per patch pixel, 0 = none.
+    std::vector<Rgb8> c, sc;
+    std::vector<int> best;            ///< Squared pixel distance to the point taken.
+    std::vector<std::uint32_t> from;  ///< Patch index of that point.
+    std::vector<std::int32_t> cubes;  ///< Cubes to visit this frame.
+  };
 
   TsdfParams params_;
-  SdfGrid grid_;
-  std::vector<Eigen::Vector3f> color_avg_;  ///< Running-average colour (0-255), per voxel.
+  // Cube lattice index: cube (a, b, c) of the world (voxel centres at voxel_size * integers,
+  // cube = floor(voxel / kTsdfBlock)) is block_index_[...] (-1 = none) relative to index_lo_.
+  Eigen::Vector3i index_lo_ = Eigen::Vector3i::Zero(), index_dim_ = Eigen::Vector3i::Zero();
+  std::vector<std::int32_t> block_index_;
+  std::vector<Eigen::Vector3i> block_coord_;   ///< Cube coordinates of each block.
+  std::vector<std::uint32_t> block_stamp_;     ///< Integration that last queued the block.
+  // Per voxel of each block (block b, voxel x + 8 (y + 8 z) at b * kCubeVoxels + ...).
+  std::vector<float> sdf_, weight_;
+  std::vector<Eigen::Vector3f> color_avg_;     ///< Running-average colour (0-255).
+  Eigen::Vector3i seen_lo_ = Eigen::Vector3i::Zero(), seen_hi_ = Eigen::Vector3i::Constant(-1);  ///< Voxel box integrated.
+  Scratch scratch_;
   std::size_t integrations_ = 0;
 };
 
