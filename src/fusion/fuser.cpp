@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace objrecon::fusion {
 namespace {
@@ -29,9 +30,10 @@ Fuser::Fuser(const FusionParams& params) : params_(params) { params_.validate();
 Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& rec, FrameFusion& out) {
   const LabelImage* exclude =
       params_.track_static_only && rec.instances.same_size(frame.depth) ? &rec.instances : nullptr;
-  std::vector<VertexMap> pyr = make_pyramid(frame.depth, frame.intrinsics, exclude, params_.icp);
+  std::vector<VertexMap>& pyr = cur_pyramid_;  // reused: the keyframe's buffers swap in and out
+  make_pyramid(frame.depth, frame.intrinsics, exclude, params_.icp, pyr);
   if (trajectory_.empty()) {
-    key_pyramid_ = std::move(pyr);
+    std::swap(key_pyramid_, pyr);
     T_world_key_ = Eigen::Isometry3d::Identity();
     return Eigen::Isometry3d::Identity();
   }
@@ -45,7 +47,7 @@ Eigen::Isometry3d Fuser::track(const Frame& frame, const FrameReconstruction& re
     out.tracked = false;
   }
   if (!r.ok || r.valid_fraction < params_.keyframe_min_fraction) {
-    key_pyramid_ = std::move(pyr);
+    std::swap(key_pyramid_, pyr);
     T_world_key_ = T;
   }
   return T;

@@ -71,8 +71,7 @@ DepthImage smooth(const DepthImage& d, double jump) {
 }
 
 /// Vertices of `d`; normals from the neighbours `r` pixels away on each side.
-VertexMap vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& prm, int r, double scale) {
-  VertexMap m;
+void vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& prm, int r, double scale, VertexMap& m) {
   m.width = d.width;
   m.height = d.height;
   m.K = K;
@@ -101,7 +100,6 @@ VertexMap vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& 
       if (n.dot(p) > 0) n = -n;  // towards the camera
       m.n[c] = n;
     }
-  return m;
 }
 
 }  // namespace
@@ -119,8 +117,8 @@ void IcpParams::validate() const {
   if (!(max_pair_distance > 0)) bad("max_pair_distance must be > 0");
 }
 
-std::vector<VertexMap> make_pyramid(const DepthImage& depth, const Intrinsics& K, const LabelImage* exclude,
-                                    const IcpParams& params) {
+void make_pyramid(const DepthImage& depth, const Intrinsics& K, const LabelImage* exclude, const IcpParams& params,
+                  std::vector<VertexMap>& pyr) {
   params.validate();
   if (exclude && !exclude->same_size(depth)) throw std::invalid_argument("make_pyramid: exclusion mask size differs from depth");
   DepthImage d = depth;
@@ -128,10 +126,10 @@ std::vector<VertexMap> make_pyramid(const DepthImage& depth, const Intrinsics& K
     for (std::size_t i = 0; i < d.size(); ++i)
       if (exclude->data[i] != 0) d.data[i] = 0;
   d = smooth(d, params.depth_jump);
-  std::vector<VertexMap> pyr;
+  pyr.resize(static_cast<std::size_t>(params.levels));
   Intrinsics k = K;
   for (int l = 0; l < params.levels; ++l) {
-    pyr.push_back(vertex_map(d, k, params, l == 0 ? 2 : 1, std::ldexp(1.0, l)));
+    vertex_map(d, k, params, l == 0 ? 2 : 1, std::ldexp(1.0, l), pyr[static_cast<std::size_t>(l)]);
     if (l + 1 == params.levels) break;
     d = downsample(d, params.depth_jump * std::ldexp(1.0, l + 1));
     // Pixel centres: level-l pixel u covers fine pixels 2u, 2u+1, centred at 2u + 0.5.
@@ -141,6 +139,12 @@ std::vector<VertexMap> make_pyramid(const DepthImage& depth, const Intrinsics& K
     k.cx = (k.cx - 0.5) * 0.5;
     k.cy = (k.cy - 0.5) * 0.5;
   }
+}
+
+std::vector<VertexMap> make_pyramid(const DepthImage& depth, const Intrinsics& K, const LabelImage* exclude,
+                                    const IcpParams& params) {
+  std::vector<VertexMap> pyr;
+  make_pyramid(depth, K, exclude, params, pyr);
   return pyr;
 }
 

@@ -80,6 +80,7 @@ class Fuser {
   std::vector<FusedObject> objects_;
   std::vector<Eigen::Isometry3d> trajectory_;
   std::vector<VertexMap> key_pyramid_;
+  std::vector<VertexMap> cur_pyramid_;  ///< Scratch of track(), kept for its buffers.
   Eigen::Isometry3d T_world_key_ = Eigen::Isometry3d::Identity();
 };
 

@@ -35,6 +35,9 @@ struct VertexMap {
 /// objects) are left out at every level, so that objects do not drag the camera.
 [[nodiscard]] std::vector<VertexMap> make_pyramid(const DepthImage& depth, const Intrinsics& K,
                                                   const LabelImage* exclude, const IcpParams& params);
+/// The same into `out`, reusing its buffers (no allocation when the frame size is unchanged).
+void make_pyramid(const DepthImage& depth, const Intrinsics& K, const LabelImage* exclude, const IcpParams& params,
+                  std::vector<VertexMap>& out);
 
 struct IcpResult {
   Eigen::Isometry3d T_ref_cur = Eigen::Isometry3d::Identity();  ///< Current camera -> reference camera.
