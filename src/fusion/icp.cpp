@@ -115,6 +115,8 @@ void IcpParams::validate() const {
   if (!(min_depth > 0 && max_depth > min_depth)) bad("need 0 < min_depth < max_depth");
   if (!(depth_jump > 0)) bad("depth_jump must be > 0");
   if (!(max_pair_distance > 0)) bad("max_pair_distance must be > 0");
+  if (fine_stride < 1) bad("fine_stride must be >= 1");
+  if (!(min_update >= 0)) bad("min_update must be >= 0");
 }
 
 void make_pyramid(const DepthImage& depth, const Intrinsics& K, const LabelImage* exclude, const IcpParams& params,
@@ -162,8 +164,12 @@ IcpResult align(const std::vector<VertexMap>& ref, const std::vector<VertexMap>&
     const double gate = std::max(params.min_distance, params.max_distance / std::pow(2.0, (static_cast<int>(ref.size()) - 1 - l)));
     const auto gatef = static_cast<float>(gate);
     valid_px.clear();
-    for (std::size_t i = 0; i < C.n.size(); ++i)
-      if (C.n[i].squaredNorm() != 0) valid_px.push_back(static_cast<std::uint32_t>(i));
+    const int stride = l == 0 ? params.fine_stride : 1;
+    for (int v = 0; v < C.height; v += stride)
+      for (int u = 0; u < C.width; u += stride) {
+        const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(C.width) + static_cast<std::size_t>(u);
+        if (C.n[i].squaredNorm() != 0) valid_px.push_back(static_cast<std::uint32_t>(i));
+      }
     const std::size_t valid = valid_px.size();
     const auto fx = static_cast<float>(R.K.fx), fy = static_cast<float>(R.K.fy), cx = static_cast<float>(R.K.cx),
                cy = static_cast<float>(R.K.cy), sk = static_cast<float>(R.K.skew);
@@ -234,7 +240,7 @@ IcpResult align(const std::vector<VertexMap>& ref, const std::vector<VertexMap>&
       res.rmse = std::sqrt(sq / static_cast<double>(pairs));
       res.valid_fraction = valid ? static_cast<double>(pairs) / static_cast<double>(valid) : 0.0;
       res.ok = true;
-      if (x.head<3>().norm() < 1e-6 && angle < 1e-6) break;
+      if (x.head<3>().norm() < params.min_update && angle < params.min_update) break;
     }
   }
   return res;

@@ -21,6 +21,11 @@ struct IcpParams {
   double min_depth = 0.2, max_depth = 3.0; ///< Depth range used, metres.
   double depth_jump = 0.02;                ///< Neighbours further apart in depth (metres per finest pixel) give no normal.
   std::size_t min_pairs = 200;             ///< Fewer correspondences: the level is skipped.
+  /// The finest level uses every fine_stride-th pixel of every fine_stride-th row (>= 1); the
+  /// coarser levels use every pixel.
+  int fine_stride = 2;
+  /// A level stops iterating when the update moves less than this (metres, and radians) (>= 0).
+  double min_update = 1e-5;
   void validate() const;                   ///< Throws std::invalid_argument naming the value.
 };
 
