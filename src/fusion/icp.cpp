@@ -77,12 +77,17 @@ void vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& prm, 
   m.K = K;
   m.p.assign(d.size(), Eigen::Vector3f::Zero());
   m.n.assign(d.size(), Eigen::Vector3f::Zero());
-  for (int v = 0; v < d.height; ++v)
+  const auto zmin = static_cast<float>(prm.min_depth), zmax = static_cast<float>(prm.max_depth);
+  for (int v = 0; v < d.height; ++v) {
+    // backproject() per row: y = (v - cy) / fy, x = (u - cx - skew y) / fx.
+    const double y = (v - K.cy) / K.fy;
+    const double x0 = (-K.cx - K.skew * y) / K.fx, dx = 1.0 / K.fx;
     for (int u = 0; u < d.width; ++u) {
       const float z = d.at(u, v);
-      if (z < prm.min_depth || z > prm.max_depth) continue;
-      m.p[d.index(u, v)] = backproject(K, u, v, z).cast<float>();
+      if (z < zmin || z > zmax) continue;
+      m.p[d.index(u, v)] = Eigen::Vector3f(static_cast<float>((x0 + u * dx) * z), static_cast<float>(y * z), z);
     }
+  }
   const auto jump = static_cast<float>(prm.depth_jump * scale);  // per pixel of this level
   const auto rs = static_cast<std::size_t>(r), row = static_cast<std::size_t>(d.width) * rs;
   for (int v = r; v + r < d.height; ++v)
@@ -95,8 +100,9 @@ void vertex_map(const DepthImage& d, const Intrinsics& K, const IcpParams& prm, 
       if (lf.z() <= 0 || rt.z() <= 0 || t.z() <= 0 || b.z() <= 0) continue;
       if (std::abs(lf.z() - rt.z()) > jump * static_cast<float>(r) || std::abs(t.z() - b.z()) > jump * static_cast<float>(r)) continue;
       Eigen::Vector3f n = (rt - lf).cross(b - t);
-      if (n.norm() < 1e-12f) continue;
-      n.normalize();
+      const float n2 = n.squaredNorm();
+      if (!(n2 >= 1e-24f)) continue;
+      n *= 1.0f / std::sqrt(n2);
       if (n.dot(p) > 0) n = -n;  // towards the camera
       m.n[c] = n;
     }

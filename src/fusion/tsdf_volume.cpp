@@ -242,15 +242,15 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
         std::size_t idx = off + static_cast<std::size_t>(((k - base.z()) * kB + (j - base.y())) * kB + (ia - base.x()));
         for (int i = ia; i <= ib; ++i, pc += step, ++idx) {
           if (pc.z() <= 1e-6) continue;
-          const Eigen::Vector2d uv = project(K, pc);
-          const int x = static_cast<int>(std::floor(uv.x() + 0.5)) - patch.u0;
-          const int y = static_cast<int>(std::floor(uv.y() + 0.5)) - patch.v0;
+          const double iz = 1.0 / pc.z();  // project(), with 1 / z shared with the ray length
+          const int x = static_cast<int>(std::floor(K.fx * pc.x() * iz + K.skew * pc.y() * iz + K.cx + 0.5)) - patch.u0;
+          const int y = static_cast<int>(std::floor(K.fy * pc.y() * iz + K.cy + 0.5)) - patch.v0;
           if (x < 0 || y < 0 || x >= patch.w || y >= patch.h) continue;
           const std::size_t pi = static_cast<std::size_t>(y) * static_cast<std::size_t>(patch.w) + static_cast<std::size_t>(x);
           const float z = patch.z[pi];
           if (!(z > 0)) continue;
           // Distance along the ray: the depth difference scaled by the ray's length per unit depth.
-          const double ray = std::sqrt(1.0 + (pc.x() * pc.x() + pc.y() * pc.y()) / (pc.z() * pc.z()));
+          const double ray = std::sqrt(1.0 + (pc.x() * pc.x() + pc.y() * pc.y()) * (iz * iz));
           const double d = (static_cast<double>(z) - pc.z()) * ray;
           if (d < -tr) continue;
           const float dt = static_cast<float>(std::min(d, tr));
