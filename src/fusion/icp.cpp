@@ -11,6 +11,12 @@
 namespace objrecon::fusion {
 namespace {
 
+/// std::floor for values well inside the int range (without SSE4.1 std::floor is a call).
+inline int floor_int(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
+
 /// Half-resolution depth: the mean of the valid pixels of each 2x2 block that lie within
 /// `jump` of its first valid one (excluded pixels count as invalid).
 DepthImage downsample(const DepthImage& d, double jump) {
@@ -199,7 +205,8 @@ IcpResult align(const std::vector<VertexMap>& ref, const std::vector<VertexMap>&
           if (q.z() <= 0) continue;
           const float iz = 1.0f / q.z();
           const float x = fx * q.x() * iz + sk * q.y() * iz + cx, y = fy * q.y() * iz + cy;
-          const int u = static_cast<int>(std::floor(x + 0.5f)), v = static_cast<int>(std::floor(y + 0.5f));
+          if (!(std::abs(x) < 1e9f && std::abs(y) < 1e9f)) continue;
+          const int u = floor_int(x + 0.5f), v = floor_int(y + 0.5f);
           if (u < 0 || v < 0 || u >= R.width || v >= R.height) continue;
           const std::size_t j = static_cast<std::size_t>(v) * static_cast<std::size_t>(R.width) + static_cast<std::size_t>(u);
           const Eigen::Vector3f& nr = R.n[j];

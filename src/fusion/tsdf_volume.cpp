@@ -21,6 +21,12 @@ Rgb8 to_rgb8(const Eigen::Vector3f& c) {
   return {b(c.x()), b(c.y()), b(c.z())};
 }
 
+/// std::floor for values well inside the int range (without SSE4.1 std::floor is a call).
+inline int floor_int(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<double>(i));
+}
+
 /// floor(a / kB) for any sign.
 int cube_of(int a) { return a >= 0 ? a / kB : -((-a + kB - 1) / kB); }
 
@@ -243,8 +249,10 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
         for (int i = ia; i <= ib; ++i, pc += step, ++idx) {
           if (pc.z() <= 1e-6) continue;
           const double iz = 1.0 / pc.z();  // project(), with 1 / z shared with the ray length
-          const int x = static_cast<int>(std::floor(K.fx * pc.x() * iz + K.skew * pc.y() * iz + K.cx + 0.5)) - patch.u0;
-          const int y = static_cast<int>(std::floor(K.fy * pc.y() * iz + K.cy + 0.5)) - patch.v0;
+          const double fu = K.fx * pc.x() * iz + K.skew * pc.y() * iz + K.cx + 0.5, fv = K.fy * pc.y() * iz + K.cy + 0.5;
+          if (!(std::abs(fu) < 1e9 && std::abs(fv) < 1e9)) continue;
+          const int x = floor_int(fu) - patch.u0;
+          const int y = floor_int(fv) - patch.v0;
           if (x < 0 || y < 0 || x >= patch.w || y >= patch.h) continue;
           const std::size_t pi = static_cast<std::size_t>(y) * static_cast<std::size_t>(patch.w) + static_cast<std::size_t>(x);
           const float z = patch.z[pi];
@@ -256,9 +264,10 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
           const float dt = static_cast<float>(std::min(d, tr));
           const Rgb8 col = patch.c[pi];
           float& w = weight_[idx];
-          sdf_[idx] = (sdf_[idx] * w + dt) / (w + 1.0f);
+          const float inv = 1.0f / (w + 1.0f);
+          sdf_[idx] = (sdf_[idx] * w + dt) * inv;
           Eigen::Vector3f& ca = color_avg_[idx];
-          ca = (ca * w + Eigen::Vector3f(col.r, col.g, col.b)) / (w + 1.0f);
+          ca = (ca * w + Eigen::Vector3f(col.r, col.g, col.b)) * inv;
           w = std::min(w + 1.0f, wmax);
           ++updated;
         }
