@@ -6,6 +6,7 @@ add_library(objrecon_fusion
   icp.cpp
   association.cpp
   fuser.cpp
+  tsdf_merge.cpp
 )
 add_library(objrecon::fusion ALIAS objrecon_fusion)
 target_include_directories(objrecon_fusion PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -159,6 +159,23 @@ void TsdfVolume::ensure_index(const Eigen::Vector3i& lo, const Eigen::Vector3i& 
   index_dim_ = dim;
 }
 
+std::int32_t TsdfVolume::block_at(const Eigen::Vector3i& c) {
+  const Eigen::Vector3i r = c - index_lo_;
+  std::int32_t& id = block_index_[(static_cast<std::size_t>(r.z()) * static_cast<std::size_t>(index_dim_.y()) +
+                                   static_cast<std::size_t>(r.y())) *
+                                      static_cast<std::size_t>(index_dim_.x()) +
+                                  static_cast<std::size_t>(r.x())];
+  if (id < 0) {
+    id = static_cast<std::int32_t>(block_coord_.size());
+    block_coord_.push_back(c);
+    block_stamp_.push_back(0);
+    sdf_.resize(sdf_.size() + kCubeVoxels, static_cast<float>(params_.truncation));
+    weight_.resize(weight_.size() + kCubeVoxels, 0.0f);
+    color_avg_.resize(color_avg_.size() + kCubeVoxels, Eigen::Vector3f::Zero());
+  }
+  return id;
+}
+
 std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const Intrinsics& K,
                                   const Eigen::Isometry3d& T_world_cam) {
   if (points.empty()) return 0;
@@ -213,18 +230,7 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
     for (int ck = c0.z(); ck <= c1.z(); ++ck)
       for (int cj = c0.y(); cj <= c1.y(); ++cj)
         for (int ci = c0.x(); ci <= c1.x(); ++ci) {
-          std::int32_t& id = block_index_[(static_cast<std::size_t>(ck) * static_cast<std::size_t>(index_dim_.y()) +
-                                           static_cast<std::size_t>(cj)) *
-                                              static_cast<std::size_t>(index_dim_.x()) +
-                                          static_cast<std::size_t>(ci)];
-          if (id < 0) {
-            id = static_cast<std::int32_t>(block_coord_.size());
-            block_coord_.push_back(index_lo_ + Eigen::Vector3i(ci, cj, ck));
-            block_stamp_.push_back(0);
-            sdf_.resize(sdf_.size() + kCubeVoxels, static_cast<float>(tr));
-            weight_.resize(weight_.size() + kCubeVoxels, 0.0f);
-            color_avg_.resize(color_avg_.size() + kCubeVoxels, Eigen::Vector3f::Zero());
-          }
+          const std::int32_t id = block_at(index_lo_ + Eigen::Vector3i(ci, cj, ck));
           if (block_stamp_[static_cast<std::size_t>(id)] == stamp) continue;
           block_stamp_[static_cast<std::size_t>(id)] = stamp;
           scratch_.cubes.push_back(id);

@@ -126,6 +126,37 @@ TEST(TsdfVolume, GrowsWithoutLosingWhatIsFused) {
   EXPECT_GT(vol.extract_points().size(), before + before / 2);
 }
 
+TEST(TsdfVolume, AbsorbEqualsIntegratingBothViews) {
+  // Weights 1 + 1: the merged running averages equal those of one volume fed both views.
+  const Sphere s{Eigen::Vector3d(0, 0, 0.7), 0.05};
+  std::mt19937 rng(3);
+  const auto poses = orbit(s, 0.6);
+  auto [fa, ra] = test::render_scene({s}, {}, poses[0], 1e-3, rng);
+  auto [fb, rb] = test::render_scene({s}, {}, poses[2], 1e-3, rng);
+  TsdfVolume a, b, both;
+  (void)a.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  (void)b.integrate(rb.objects[0].points, fb.intrinsics, poses[2]);
+  (void)both.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  (void)both.integrate(rb.objects[0].points, fb.intrinsics, poses[2]);
+  EXPECT_GT(a.absorb(b), 1000u);
+  const SdfGrid g = a.grid(), h = both.grid();
+  ASSERT_EQ(g.size(), h.size());
+  ASSERT_TRUE(g.origin.isApprox(h.origin));
+  std::size_t overlap = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    ASSERT_EQ(g.weight[i], h.weight[i]);
+    ASSERT_NEAR(g.sdf[i], h.sdf[i], 1e-7f);
+    overlap += g.weight[i] > 1.5f;
+  }
+  EXPECT_GT(overlap, 100u);  // the two views share voxels
+  TsdfParams other;
+  other.voxel_size = 0.004;
+  other.truncation = 0.016;
+  TsdfVolume coarse(other);
+  (void)coarse.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  EXPECT_THROW((void)a.absorb(coarse), std::invalid_argument);
+}
+
 TEST(TsdfVolume, RejectsBadParametersAndHugeObjects) {
   TsdfParams p;
   p.truncation = p.voxel_size;

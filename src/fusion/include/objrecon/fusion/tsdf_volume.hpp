@@ -74,6 +74,13 @@ class TsdfVolume {
   std::size_t integrate(const std::vector<ObjectPoint>& points, const Intrinsics& K,
                         const Eigen::Isometry3d& T_world_cam);
 
+  /// Fuses another volume of the same object frame and voxel size into this one (a model
+  /// merge): per voxel observed in `other`, the weighted mean of the distances and colours, the
+  /// weights added (capped at max_weight). Defined in tsdf_merge.cpp. Returns the voxels
+  /// updated; throws std::invalid_argument for another voxel size, or (changing nothing) when
+  /// the merged object would exceed max_extent.
+  std::size_t absorb(const TsdfVolume& other);
+
   /// Zero crossings of the fused distance along the grid edges between two observed voxels,
   /// with the normal from the distance gradient, the colour and the confidence interpolated.
   /// `min_weight`: both voxels need at least this weight.
@@ -91,6 +98,8 @@ class TsdfVolume {
   static constexpr std::size_t kCubeVoxels = static_cast<std::size_t>(kTsdfBlock) * kTsdfBlock * kTsdfBlock;
   /// Grows the cube index so that cubes [lo, hi] (cube coordinates) are inside.
   void ensure_index(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi);
+  /// Block of cube `c` (cube coordinates inside the index), allocated if new.
+  std::int32_t block_at(const Eigen::Vector3i& c);
   /// Fills scratch_'s patch from the points (fill_radius_px).
   void fill_patch(const std::vector<ObjectPoint>& points);
 
