@@ -29,7 +29,9 @@ std::size_t TsdfVolume::absorb(const TsdfVolume& other) {
   std::size_t updated = 0;
   for (std::size_t b = 0; b < other.block_coord_.size(); ++b) {
     const std::size_t so = b * kCubeVoxels;
-    const std::size_t d0 = static_cast<std::size_t>(block_at(other.block_coord_[b])) * kCubeVoxels;
+    const std::int32_t id = block_at(other.block_coord_[b]);
+    mark_dirty(id);
+    const std::size_t d0 = static_cast<std::size_t>(id) * kCubeVoxels;
     for (std::size_t v = 0; v < kCubeVoxels; ++v) {
       const float wo = other.weight_[so + v];
       if (!(wo > 0)) continue;

@@ -30,40 +30,6 @@ inline int floor_int(double x) {
 /// floor(a / kB) for any sign.
 int cube_of(int a) { return a >= 0 ? a / kB : -((-a + kB - 1) / kB); }
 
-/// Dense grid of the observed voxels (weight > 0 or not) of a sparse volume.
-SdfGrid to_grid(const TsdfParams& prm, const std::vector<Eigen::Vector3i>& coords, const std::vector<float>& sdf,
-                const std::vector<float>& weight, const std::vector<Eigen::Vector3f>& cavg) {
-  SdfGrid g;
-  g.voxel_size = prm.voxel_size;
-  if (coords.empty()) return g;
-  Eigen::Vector3i lo = coords[0], hi = coords[0];
-  for (const auto& c : coords) {
-    lo = lo.cwiseMin(c);
-    hi = hi.cwiseMax(c);
-  }
-  g.nx = (hi.x() - lo.x() + 1) * kB;
-  g.ny = (hi.y() - lo.y() + 1) * kB;
-  g.nz = (hi.z() - lo.z() + 1) * kB;
-  g.origin = prm.voxel_size * (kB * lo).cast<double>();
-  g.sdf.assign(g.size(), static_cast<float>(prm.truncation));
-  g.weight.assign(g.size(), 0.0f);
-  g.color.assign(g.size(), Rgb8{});
-  const std::size_t cube = static_cast<std::size_t>(kB) * kB * kB;
-  for (std::size_t b = 0; b < coords.size(); ++b) {
-    const Eigen::Vector3i o = kB * (coords[b] - lo);
-    for (int z = 0; z < kB; ++z)
-      for (int y = 0; y < kB; ++y)
-        for (int x = 0; x < kB; ++x) {
-          const std::size_t s = b * cube + static_cast<std::size_t>((z * kB + y) * kB + x);
-          const std::size_t d = g.index(o.x() + x, o.y() + y, o.z() + z);
-          g.sdf[d] = sdf[s];
-          g.weight[d] = weight[s];
-          if (weight[s] > 0) g.color[d] = to_rgb8(cavg[s]);
-        }
-  }
-  return g;
-}
-
 }  // namespace
 
 void TsdfParams::validate() const {
@@ -234,6 +200,7 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
           if (block_stamp_[static_cast<std::size_t>(id)] == stamp) continue;
           block_stamp_[static_cast<std::size_t>(id)] = stamp;
           scratch_.cubes.push_back(id);
+          mark_dirty(id);
         }
   }
 
@@ -283,11 +250,75 @@ std::size_t TsdfVolume::integrate(const std::vector<ObjectPoint>& points, const 
   return updated;
 }
 
-SdfGrid TsdfVolume::grid() const { return to_grid(params_, block_coord_, sdf_, weight_, color_avg_); }
+void TsdfVolume::mark_dirty(std::int32_t block) {
+  if (cache_stale_) return;
+  if (dirty_.size() >= block_coord_.size()) {  // as much as a rebuild: do that instead
+    cache_stale_ = true;
+    dirty_.clear();
+    return;
+  }
+  dirty_.push_back(block);
+}
+
+void TsdfVolume::copy_to_cache(std::size_t b) const {
+  SdfGrid& g = grid_cache_;
+  const Eigen::Vector3i o = kB * (block_coord_[b] - cache_lo_);
+  for (int z = 0; z < kB; ++z)
+    for (int y = 0; y < kB; ++y) {
+      const std::size_t s = b * kCubeVoxels + static_cast<std::size_t>((z * kB + y) * kB);
+      const std::size_t d = g.index(o.x(), o.y() + y, o.z() + z);
+      for (int x = 0; x < kB; ++x) {
+        const auto xs = static_cast<std::size_t>(x);
+        g.sdf[d + xs] = sdf_[s + xs];
+        g.weight[d + xs] = weight_[s + xs];
+        g.color[d + xs] = weight_[s + xs] > 0 ? to_rgb8(color_avg_[s + xs]) : Rgb8{};
+      }
+    }
+}
+
+const SdfGrid& TsdfVolume::grid() const {
+  SdfGrid& g = grid_cache_;
+  if (block_coord_.empty()) {
+    g = SdfGrid{};
+    g.voxel_size = params_.voxel_size;
+    return g;
+  }
+  if (!cache_stale_)
+    for (const std::int32_t b : dirty_) {
+      const Eigen::Vector3i& c = block_coord_[static_cast<std::size_t>(b)];
+      if ((c.array() < cache_lo_.array()).any() || (c.array() > cache_hi_.array()).any()) {
+        cache_stale_ = true;
+        break;
+      }
+    }
+  if (cache_stale_) {
+    Eigen::Vector3i lo = block_coord_[0], hi = lo;
+    for (const auto& c : block_coord_) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    cache_lo_ = lo - Eigen::Vector3i::Ones();
+    cache_hi_ = hi + Eigen::Vector3i::Ones();
+    g.voxel_size = params_.voxel_size;
+    g.nx = (cache_hi_.x() - cache_lo_.x() + 1) * kB;
+    g.ny = (cache_hi_.y() - cache_lo_.y() + 1) * kB;
+    g.nz = (cache_hi_.z() - cache_lo_.z() + 1) * kB;
+    g.origin = params_.voxel_size * (kB * cache_lo_).cast<double>();
+    g.sdf.assign(g.size(), static_cast<float>(params_.truncation));
+    g.weight.assign(g.size(), 0.0f);
+    g.color.assign(g.size(), Rgb8{});
+    for (std::size_t b = 0; b < block_coord_.size(); ++b) copy_to_cache(b);
+    cache_stale_ = false;
+  } else {
+    for (const std::int32_t b : dirty_) copy_to_cache(static_cast<std::size_t>(b));
+  }
+  dirty_.clear();
+  return g;
+}
 
 std::vector<FusedPoint> TsdfVolume::extract_points(float min_weight) const {
   std::vector<FusedPoint> out;
-  const SdfGrid g = grid();
+  const SdfGrid& g = grid();
   if (g.size() == 0) return out;
   const float vs = static_cast<float>(g.voxel_size);
   const float wmin = std::max(min_weight, 1e-6f);

@@ -157,6 +157,31 @@ TEST(TsdfVolume, AbsorbEqualsIntegratingBothViews) {
   EXPECT_THROW((void)a.absorb(coarse), std::invalid_argument);
 }
 
+TEST(TsdfVolume, CachedGridEqualsARebuiltOne) {
+  // grid() between integrations updates its cache cube by cube; a volume fed the same views
+  // without asking builds it once. Same view twice (noisy): the second one changes cubes in
+  // place; then the opposite side forces a rebuild.
+  const Sphere s{Eigen::Vector3d(0, 0, 0.7), 0.05};
+  std::mt19937 rng(5);
+  const auto poses = orbit(s, 0.6);
+  TsdfVolume cached, fresh;
+  for (const std::size_t v : {std::size_t{0}, std::size_t{0}, std::size_t{6}}) {
+    auto [f, r] = test::render_scene({s}, {}, poses[v], 1e-3, rng);
+    (void)cached.integrate(r.objects[0].points, f.intrinsics, poses[v]);
+    (void)fresh.integrate(r.objects[0].points, f.intrinsics, poses[v]);
+    const SdfGrid& g = cached.grid();
+    TsdfVolume rebuilt = fresh;  // copies carry the cache state; fresh never built one
+    const SdfGrid& h = rebuilt.grid();
+    ASSERT_EQ(g.size(), h.size());
+    ASSERT_TRUE(g.origin.isApprox(h.origin));
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      ASSERT_EQ(g.weight[i], h.weight[i]);
+      ASSERT_EQ(g.sdf[i], h.sdf[i]);
+      ASSERT_EQ(g.color[i].r, h.color[i].r);
+    }
+  }
+}
+
 TEST(TsdfVolume, RejectsBadParametersAndHugeObjects) {
   TsdfParams p;
   p.truncation = p.voxel_size;

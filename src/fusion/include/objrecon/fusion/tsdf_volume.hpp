@@ -86,9 +86,12 @@ class TsdfVolume {
   /// `min_weight`: both voxels need at least this weight.
   [[nodiscard]] std::vector<FusedPoint> extract_points(float min_weight = 1.0f) const;
 
-  /// The fused voxels as a dense grid over the box of the allocated cubes (built on each call;
-  /// unallocated voxels read +truncation with weight 0). Empty before the first integration.
-  [[nodiscard]] SdfGrid grid() const;
+  /// The fused voxels as a dense grid over the box of the allocated cubes plus one cube on
+  /// each side (unallocated voxels read +truncation with weight 0); empty before the first
+  /// integration. Cached: the first call after integrate/absorb copies only the cubes they
+  /// changed, or rebuilds the grid when the object outgrew it. The reference stays valid
+  /// until the next non-const call; do not call it from two threads at once.
+  [[nodiscard]] const SdfGrid& grid() const;
   [[nodiscard]] const TsdfParams& params() const { return params_; }
   [[nodiscard]] std::size_t integrations() const { return integrations_; }
   /// Number of allocated cubes of kTsdfBlock^3 voxels.
@@ -127,6 +130,13 @@ class TsdfVolume {
   Eigen::Vector3i seen_lo_ = Eigen::Vector3i::Zero(), seen_hi_ = Eigen::Vector3i::Constant(-1);  ///< Voxel box integrated.
   Scratch scratch_;
   std::size_t integrations_ = 0;
+  // Dense copy for grid(), synchronised lazily from the cubes listed in dirty_.
+  mutable SdfGrid grid_cache_;
+  mutable Eigen::Vector3i cache_lo_ = Eigen::Vector3i::Zero(), cache_hi_ = Eigen::Vector3i::Constant(-1);  ///< Cubes.
+  mutable std::vector<std::int32_t> dirty_;
+  mutable bool cache_stale_ = true;  ///< Rebuild from every cube.
+  void mark_dirty(std::int32_t block);
+  void copy_to_cache(std::size_t block) const;
 };
 
 }  // namespace objrecon::fusion
