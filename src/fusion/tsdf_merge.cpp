@@ -1,39 +1,48 @@
-// TsdfVolume::absorb (model merging, fuser.cpp), kept apart from the integration code.
+// TsdfVolume::absorb (model merging, fuser.cpp), kept apart from the integration code. Works
+// on the sparse cubes: each cube observed in the other volume is added to the same cube here.
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "objrecon/fusion/tsdf_volume.hpp"
 
 namespace objrecon::fusion {
 
 std::size_t TsdfVolume::absorb(const TsdfVolume& other) {
-  const SdfGrid& o = other.grid_;
-  if (o.size() == 0) return 0;
-  const double vs = params_.voxel_size;
-  if (std::abs(o.voxel_size - vs) > 1e-12) throw std::invalid_argument("TsdfVolume::absorb: voxel sizes differ");
-  ensure_contains(o.origin, o.center(o.nx - 1, o.ny - 1, o.nz - 1));
-  Eigen::Vector3i off;
-  for (int a = 0; a < 3; ++a) off[a] = static_cast<int>(std::lround((o.origin[a] - grid_.origin[a]) / vs));
+  if (other.block_coord_.empty()) return 0;
+  if (std::abs(other.params_.voxel_size - params_.voxel_size) > 1e-12)
+    throw std::invalid_argument("TsdfVolume::absorb: voxel sizes differ");
+  const Eigen::Vector3i s_lo = integrations_ ? seen_lo_.cwiseMin(other.seen_lo_) : other.seen_lo_;
+  const Eigen::Vector3i s_hi = integrations_ ? seen_hi_.cwiseMax(other.seen_hi_) : other.seen_hi_;
+  if (((s_hi - s_lo).cast<double>() * params_.voxel_size).maxCoeff() > params_.max_extent)
+    throw std::invalid_argument("TsdfVolume: object larger than max_extent (" + std::to_string(params_.max_extent) + " m)");
+  seen_lo_ = s_lo;
+  seen_hi_ = s_hi;
+  Eigen::Vector3i lo = other.block_coord_[0], hi = lo;
+  for (const auto& c : other.block_coord_) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  ensure_index(lo, hi);
   const float wmax = params_.max_weight;
   std::size_t updated = 0;
-  for (int k = 0; k < o.nz; ++k)
-    for (int j = 0; j < o.ny; ++j)
-      for (int i = 0; i < o.nx; ++i) {
-        const std::size_t s = o.index(i, j, k);
-        const float wo = o.weight[s];
-        if (!(wo > 0)) continue;
-        const std::size_t d = grid_.index(i + off.x(), j + off.y(), k + off.z());
-        float& w = grid_.weight[d];
-        grid_.sdf[d] = (grid_.sdf[d] * w + o.sdf[s] * wo) / (w + wo);
-        Eigen::Vector3f& ca = color_avg_[d];
-        ca = (ca * w + other.color_avg_[s] * wo) / (w + wo);
-        grid_.color[d] = Rgb8{static_cast<std::uint8_t>(std::clamp(std::lround(ca.x()), 0L, 255L)),
-                              static_cast<std::uint8_t>(std::clamp(std::lround(ca.y()), 0L, 255L)),
-                              static_cast<std::uint8_t>(std::clamp(std::lround(ca.z()), 0L, 255L))};
-        w = std::min(w + wo, wmax);
-        ++updated;
-      }
+  for (std::size_t b = 0; b < other.block_coord_.size(); ++b) {
+    const std::size_t so = b * kCubeVoxels;
+    const std::int32_t id = block_at(other.block_coord_[b]);
+    mark_dirty(id);
+    const std::size_t d0 = static_cast<std::size_t>(id) * kCubeVoxels;
+    for (std::size_t v = 0; v < kCubeVoxels; ++v) {
+      const float wo = other.weight_[so + v];
+      if (!(wo > 0)) continue;
+      const std::size_t d = d0 + v;
+      float& w = weight_[d];
+      sdf_[d] = (sdf_[d] * w + other.sdf_[so + v] * wo) / (w + wo);
+      color_avg_[d] = (color_avg_[d] * w + other.color_avg_[so + v] * wo) / (w + wo);
+      w = std::min(w + wo, wmax);
+      ++updated;
+    }
+  }
   integrations_ += other.integrations_;
   return updated;
 }

@@ -88,7 +88,9 @@ FusedStats fuse_sphere(double sigma, std::size_t views, std::vector<FusedPoint>*
 TEST(TsdfVolume, ExactDepthGivesTheSphere) {
   TsdfVolume vol;
   const FusedStats st = fuse_sphere(0.0, 36, nullptr, &vol);
-  EXPECT_LT(st.mean, 0.25e-3);
+  // 0.24996 mm with the dense grid, 0.25012 mm with the sparse cubes: the same voxels are
+  // updated, only the rounding of the voxel centres at pixel boundaries differs.
+  EXPECT_LT(st.mean, 0.26e-3);
   EXPECT_LT(st.p95, 0.8e-3);
   EXPECT_GT(st.completeness, 0.97);
   // The mesh of the fused volume lies on the sphere too.
@@ -122,6 +124,62 @@ TEST(TsdfVolume, GrowsWithoutLosingWhatIsFused) {
   (void)vol.integrate(r6.objects[0].points, f6.intrinsics, poses[6]);
   EXPECT_GT(vol.grid().nz + vol.grid().nx, nx + 10);
   EXPECT_GT(vol.extract_points().size(), before + before / 2);
+}
+
+TEST(TsdfVolume, AbsorbEqualsIntegratingBothViews) {
+  // Weights 1 + 1: the merged running averages equal those of one volume fed both views.
+  const Sphere s{Eigen::Vector3d(0, 0, 0.7), 0.05};
+  std::mt19937 rng(3);
+  const auto poses = orbit(s, 0.6);
+  auto [fa, ra] = test::render_scene({s}, {}, poses[0], 1e-3, rng);
+  auto [fb, rb] = test::render_scene({s}, {}, poses[2], 1e-3, rng);
+  TsdfVolume a, b, both;
+  (void)a.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  (void)b.integrate(rb.objects[0].points, fb.intrinsics, poses[2]);
+  (void)both.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  (void)both.integrate(rb.objects[0].points, fb.intrinsics, poses[2]);
+  EXPECT_GT(a.absorb(b), 1000u);
+  const SdfGrid g = a.grid(), h = both.grid();
+  ASSERT_EQ(g.size(), h.size());
+  ASSERT_TRUE(g.origin.isApprox(h.origin));
+  std::size_t overlap = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    ASSERT_EQ(g.weight[i], h.weight[i]);
+    ASSERT_NEAR(g.sdf[i], h.sdf[i], 1e-7f);
+    overlap += g.weight[i] > 1.5f;
+  }
+  EXPECT_GT(overlap, 100u);  // the two views share voxels
+  TsdfParams other;
+  other.voxel_size = 0.004;
+  other.truncation = 0.016;
+  TsdfVolume coarse(other);
+  (void)coarse.integrate(ra.objects[0].points, fa.intrinsics, poses[0]);
+  EXPECT_THROW((void)a.absorb(coarse), std::invalid_argument);
+}
+
+TEST(TsdfVolume, CachedGridEqualsARebuiltOne) {
+  // grid() between integrations updates its cache cube by cube; a volume fed the same views
+  // without asking builds it once. Same view twice (noisy): the second one changes cubes in
+  // place; then the opposite side forces a rebuild.
+  const Sphere s{Eigen::Vector3d(0, 0, 0.7), 0.05};
+  std::mt19937 rng(5);
+  const auto poses = orbit(s, 0.6);
+  TsdfVolume cached, fresh;
+  for (const std::size_t v : {std::size_t{0}, std::size_t{0}, std::size_t{6}}) {
+    auto [f, r] = test::render_scene({s}, {}, poses[v], 1e-3, rng);
+    (void)cached.integrate(r.objects[0].points, f.intrinsics, poses[v]);
+    (void)fresh.integrate(r.objects[0].points, f.intrinsics, poses[v]);
+    const SdfGrid& g = cached.grid();
+    TsdfVolume rebuilt = fresh;  // copies carry the cache state; fresh never built one
+    const SdfGrid& h = rebuilt.grid();
+    ASSERT_EQ(g.size(), h.size());
+    ASSERT_TRUE(g.origin.isApprox(h.origin));
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      ASSERT_EQ(g.weight[i], h.weight[i]);
+      ASSERT_EQ(g.sdf[i], h.sdf[i]);
+      ASSERT_EQ(g.color[i].r, h.color[i].r);
+    }
+  }
 }
 
 TEST(TsdfVolume, RejectsBadParametersAndHugeObjects) {

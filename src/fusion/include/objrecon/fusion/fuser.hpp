@@ -141,6 +141,7 @@ class Fuser {
   std::map<std::pair<int, int>, PairEvidence> evidence_;  ///< By (lower id, higher id).
   std::vector<Eigen::Isometry3d> trajectory_;
   std::vector<VertexMap> key_pyramid_;
+  std::vector<VertexMap> cur_pyramid_;  ///< Scratch of track(), kept for its buffers.
   Eigen::Isometry3d T_world_key_ = Eigen::Isometry3d::Identity();
 };
 
