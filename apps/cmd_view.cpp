@@ -49,9 +49,9 @@ viz::VizScene fused_view(const fusion::Fuser& fuser, const Frame& f, const Frame
     v.id = static_cast<std::uint16_t>(ob.id);
     v.class_id = ob.class_id;
     v.label = (ob.class_name.empty() ? "" : ob.class_name + " ") + "#" + std::to_string(ob.id);
-    for (const auto& p : fuser.points(i)) {
+    for (const auto& p : fuser.points(i)) {  // object frame -> world, at the object's current pose
       ObjectPoint q;
-      q.p = p.p;
+      q.p = (ob.T_world_obj * p.p.cast<double>()).cast<float>();
       q.color = p.color;
       q.instance = v.id;
       v.kept.push_back(q);

@@ -10,7 +10,7 @@ namespace {
 /// The object models of the fuser, as project_models takes them.
 std::vector<fusion::ProjectableModel> models_of(const fusion::Fuser& fuser) {
   std::vector<fusion::ProjectableModel> out;
-  for (const auto& o : fuser.objects()) out.push_back({o.id, o.class_id, o.class_name, &o.volume.grid()});
+  for (const auto& o : fuser.objects()) out.push_back({o.id, o.class_id, o.class_name, &o.volume.grid(), o.T_world_obj});
   return out;
 }
 

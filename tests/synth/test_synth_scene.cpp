@@ -264,7 +264,9 @@ TEST(SynthScene, TexturedYcbModelsKeepTheirYcbVideoIdsAndDepthMatchesThePosedMes
     EXPECT_EQ(o.mesh.vertices, io::read_obj(o.source_model).vertices);  // posed, never re-centred
     ASSERT_TRUE(o.material.texture && !o.material.texture->empty());
     EXPECT_GE(bottom_z(o), -1e-6) << o.class_name << " stands on the table";
-    if (i > 0) EXPECT_LT(s.objects[i - 1].class_id, o.class_id);
+    if (i > 0) {
+      EXPECT_LT(s.objects[i - 1].class_id, o.class_id);
+    }
     by_id[o.class_id] = &o;
   }
   SensorParams ideal;
