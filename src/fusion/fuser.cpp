@@ -157,6 +157,7 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
   hold.assign(objects_.size(), false);
   // 1. Each seen object's pose from its points, predicted by constant velocity once moving.
   std::vector<std::optional<Eigen::Isometry3d>> est(existing);
+  std::vector<ObjectMotionResult> fit(existing);
   for (std::size_t t = 0; t < existing; ++t) {
     if (!pts[t]) continue;
     FusedObject& obj = objects_[t];
@@ -169,6 +170,7 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
     const ObjectMotionResult r = align_to_model(*pts[t], obj.volume.grid(), params_.tsdf.truncation, obj.samples,
                                                 pred.inverse() * T_world_cam, 1e-3f, params_.motion);
     if (r.ok) est[t] = T_world_cam * r.T_obj_cam.inverse();
+    fit[t] = r;
   }
   // World motion of an object against its current pose, and whether two motions agree (as
   // seen at both objects' centroids, within the moving thresholds).
@@ -208,7 +210,15 @@ void Fuser::track_objects(const std::vector<const std::vector<ObjectPoint>*>& pt
       const Eigen::Isometry3d D = C_inv * motion(t);
       const double shift = (D * obj.world_centroid() - obj.world_centroid()).norm();
       const double turn = Eigen::AngleAxisd(D.linear()).angle() * 180 / M_PI;
-      if (shift <= params_.motion.moving_translation && turn <= params_.motion.moving_rotation_deg) {
+      bool off = shift > params_.motion.moving_translation || turn > params_.motion.moving_rotation_deg;
+      if (off) {  // does the model still explain the points where it stood (moved with the background)?
+        const Eigen::Isometry3d T_static = C_inv.inverse() * obj.T_world_obj;
+        const ObjectMotionResult s = evaluate_pose(*pts[t], obj.volume.grid(), params_.tsdf.truncation,
+                                                   T_static.inverse() * T_world_cam, 1e-3f, params_.motion);
+        off = !(s.ok && s.inlier_fraction >= 0.8 * fit[t].inlier_fraction &&
+                s.rmse <= fit[t].rmse + params_.motion.static_fit_margin);
+      }
+      if (!off) {
         obj.moving_votes = 0;
         continue;
       }

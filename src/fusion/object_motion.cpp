@@ -157,6 +157,7 @@ void ObjectMotionParams::validate() const {
   if (!(moving_translation > 0)) bad("moving_translation must be > 0");
   if (!(moving_rotation_deg > 0)) bad("moving_rotation_deg must be > 0");
   if (moving_frames < 1) bad("moving_frames must be >= 1");
+  if (!(static_fit_margin >= 0)) bad("static_fit_margin must be >= 0");
 }
 
 ObjectMotionResult align_to_model(const std::vector<ObjectPoint>& points, const SdfGrid& grid, double truncation,
@@ -181,6 +182,25 @@ ObjectMotionResult align_to_model(const std::vector<ObjectPoint>& points, const 
   r.inlier_fraction = st.inliers / static_cast<double>(pts.size());
   r.ok = st.solved && st.inliers >= need && st.inliers >= static_cast<double>(params.min_points);
   if (!r.ok) r.T_obj_cam = initial;
+  return r;
+}
+
+ObjectMotionResult evaluate_pose(const std::vector<ObjectPoint>& points, const SdfGrid& grid, double truncation,
+                                 const Eigen::Isometry3d& T_obj_cam, float min_weight,
+                                 const ObjectMotionParams& params) {
+  params.validate();
+  ObjectMotionResult r;
+  r.T_obj_cam = T_obj_cam;
+  if (points.size() < params.min_points || grid.size() == 0) return r;
+  const std::vector<Eigen::Vector3d> pts = pick(points, 1500);
+  ObjectMotionParams once = params;
+  once.fine_iterations = 0;  // statistics at T only
+  Eigen::Isometry3d T = T_obj_cam;
+  const FineStats st = fine(pts, grid, truncation, min_weight, T, once);
+  r.rmse = st.rmse;
+  r.inlier_fraction = st.inliers / static_cast<double>(pts.size());
+  r.ok = st.inliers >= params.min_inlier_fraction * static_cast<double>(pts.size()) &&
+         st.inliers >= static_cast<double>(params.min_points);
   return r;
 }
 

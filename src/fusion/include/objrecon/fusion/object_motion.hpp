@@ -32,6 +32,11 @@ struct ObjectMotionParams {
   double moving_rotation_deg = 3.0;
   /// ... in this many frames in a row (>= 1); the frames before are not fused (pose in doubt).
   int moving_frames = 3;
+  /// ... and only when the points do not fit the model where it stood: the fit at the static
+  /// pose (moved with the background) must keep fewer than 80 % of the estimate's inliers, or
+  /// have an rmse more than this above the estimate's, metres (>= 0). A box or a can whose
+  /// estimate slides along its own faces or axis fits both and stays static.
+  double static_fit_margin = 0.002;
   void validate() const;              ///< Throws std::invalid_argument naming the bad value.
 };
 
@@ -49,5 +54,11 @@ struct ObjectMotionResult {
                                                 double truncation, const std::vector<Eigen::Vector3f>& samples,
                                                 const Eigen::Isometry3d& initial, float min_weight,
                                                 const ObjectMotionParams& params);
+
+/// The fit of `points` (camera frame) to the model at the fixed pose `T_obj_cam`, measured as
+/// align_to_model measures its result (rmse, inlier fraction, ok), without moving the pose.
+[[nodiscard]] ObjectMotionResult evaluate_pose(const std::vector<ObjectPoint>& points, const SdfGrid& grid,
+                                               double truncation, const Eigen::Isometry3d& T_obj_cam,
+                                               float min_weight, const ObjectMotionParams& params);
 
 }  // namespace objrecon::fusion
