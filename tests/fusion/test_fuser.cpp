@@ -261,3 +261,50 @@ TEST(Fuser, ModelsBornFromASplitObjectMergeIntoTheOlderId) {
 
 }  // namespace
 }  // namespace objrecon::fusion
+
+namespace objrecon::fusion {
+namespace {
+
+// evaluate_pose scores a fixed pose as align_to_model scores its result: the fuser keeps an
+// object static while the model still explains its points where it stood.
+TEST(ObjectMotion, EvaluatePoseScoresAFixedPoseWithoutMovingIt) {
+  const Sphere a{Eigen::Vector3d(-0.05, 0.2, 0.9), 0.08};
+  std::mt19937 rng(3);
+  Fuser fuser;
+  for (int t = 0; t < 6; ++t) {
+    auto [f, rec] = test::render_scene({a}, kRoom, pose(t), 0.3e-3, rng, static_cast<std::size_t>(t));
+    (void)fuser.process(f, rec, pose(t));
+  }
+  ASSERT_EQ(fuser.objects().size(), 1u);
+  const FusedObject& A = fuser.objects()[0];
+  ASSERT_FALSE(A.moving);
+  auto [f, rec] = test::render_scene({a}, kRoom, pose(6), 0.3e-3, rng, 6);
+  const auto& pts = rec.objects[0].points;
+  const ObjectMotionParams mp;
+  const double trunc = FusionParams{}.tsdf.truncation;
+  const Eigen::Isometry3d T_true = A.T_world_obj.inverse() * pose(6);  // camera -> object
+  const ObjectMotionResult at = evaluate_pose(pts, A.volume.grid(), trunc, T_true, 1e-3f, mp);
+  EXPECT_TRUE(at.ok);
+  EXPECT_GT(at.inlier_fraction, 0.9);
+  EXPECT_LT(at.rmse, 1e-3);
+  EXPECT_TRUE(at.T_obj_cam.isApprox(T_true)) << "the pose is only scored, never moved";
+  // 2 cm off: the points leave the model's surface.
+  Eigen::Isometry3d off = Eigen::Isometry3d::Identity();
+  off.translation() = Eigen::Vector3d(0.02, 0, 0);
+  const ObjectMotionResult far = evaluate_pose(pts, A.volume.grid(), trunc, off * T_true, 1e-3f, mp);
+  EXPECT_FALSE(far.ok);
+  EXPECT_LT(far.inlier_fraction, 0.5 * at.inlier_fraction);
+  // A turn about the sphere's centre is a pose the data cannot tell from the true one.
+  Eigen::Isometry3d turn = Eigen::Isometry3d::Identity();
+  turn.linear() = Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Isometry3d about = Eigen::Translation3d(a.c) * turn * Eigen::Translation3d(-a.c);
+  const ObjectMotionResult same = evaluate_pose(pts, A.volume.grid(), trunc, about * T_true, 1e-3f, mp);
+  EXPECT_TRUE(same.ok);
+  EXPECT_LT(same.rmse, at.rmse + 0.5e-3);
+  // Too few points: no estimate.
+  const std::vector<ObjectPoint> few(pts.begin(), pts.begin() + 5);
+  EXPECT_FALSE(evaluate_pose(few, A.volume.grid(), trunc, T_true, 1e-3f, mp).ok);
+}
+
+}  // namespace
+}  // namespace objrecon::fusion
