@@ -15,29 +15,48 @@
 namespace objrecon {
 namespace {
 
-TEST(FusionRun, SyntheticOrbitIsTrackedFusedAndKeepsItsIds) {
-  testing::TempDir tmp;
+/// A synthetic kinect2 orbit (4 objects, seed 3) written to tmp/scene, opened with its
+/// ground-truth segmenter, and run options that write to tmp/out with fusion attached.
+struct OrbitRun {
+  io::SourceOptions so;
+  std::unique_ptr<io::FrameSource> source;
+  std::unique_ptr<segment::GroundTruthSegmenter> seg;
+  pipeline::RunOptions ro;
+  std::unique_ptr<pipeline::FusionRun> fusion;
+};
+
+OrbitRun orbit_run(const std::filesystem::path& tmp, int frames, double slide_m = 0, int slide_start = 0) {
   synth::SynthParams sp;
   sp.out_dir = tmp / "scene";
   sp.scene.objects = 4;
-  sp.scene.frames = 8;
+  sp.scene.frames = frames;
   sp.scene.seed = 3;
   sp.scene.motion = synth::Motion::Orbit;
+  sp.scene.slide_m = slide_m;
+  sp.scene.slide_start = slide_start;
   sp.threads = 2;
-  const auto made = synth::generate(sp);
-  io::SourceOptions so;
-  so.path = sp.out_dir;
-  auto source = io::open_source(so);
+  (void)synth::generate(sp);
+  OrbitRun r;
+  r.so.path = sp.out_dir;
+  r.source = io::open_source(r.so);
   segment::GroundTruthParams gp;
-  gp.class_names = source->class_names();
-  const segment::GroundTruthSegmenter seg(gp);
-  pipeline::RunOptions ro;
-  ro.out_dir = tmp / "out";
-  ro.segmenter_name = "ground-truth";
-  ro.recon.threads = 2;
-  pipeline::FusionRun fusion(fusion::FusionParams{});
-  fusion.attach(ro);
-  const auto sum = pipeline::run(*source, seg, ro);
+  gp.class_names = r.source->class_names();
+  r.seg = std::make_unique<segment::GroundTruthSegmenter>(gp);
+  r.ro.out_dir = tmp / "out";
+  r.ro.segmenter_name = "ground-truth";
+  r.ro.recon.threads = 2;
+  r.fusion = std::make_unique<pipeline::FusionRun>(fusion::FusionParams{});
+  r.fusion->attach(r.ro);
+  return r;
+}
+
+TEST(FusionRun, SyntheticOrbitIsTrackedFusedAndKeepsItsIds) {
+  testing::TempDir tmp;
+  OrbitRun run = orbit_run(tmp.path(), 8);
+  const io::SourceOptions& so = run.so;
+  const segment::GroundTruthSegmenter& seg = *run.seg;
+  const pipeline::RunOptions& ro = run.ro;
+  const auto sum = pipeline::run(*run.source, seg, ro);
   ASSERT_EQ(sum.frames, 8u);
   EXPECT_GT(sum.fuse.median, 0.0);
 
@@ -94,29 +113,10 @@ TEST(FusionRun, SlidingObjectHasItsOwnTrackAndAStaticObjectsAccuracy) {
   // Synthetic kinect2 orbit in which one object slides 6 cm along the table (and turns 15
   // degrees) from frame 3 on; camera tracked by ICP on the static surfaces, ground-truth masks.
   testing::TempDir tmp;
-  synth::SynthParams sp;
-  sp.out_dir = tmp / "scene";
-  sp.scene.objects = 4;
-  sp.scene.frames = 12;
-  sp.scene.seed = 3;
-  sp.scene.motion = synth::Motion::Orbit;
-  sp.scene.slide_m = 0.06;
-  sp.scene.slide_start = 3;
-  sp.threads = 2;
-  (void)synth::generate(sp);
-  io::SourceOptions so;
-  so.path = sp.out_dir;
-  auto source = io::open_source(so);
-  segment::GroundTruthParams gp;
-  gp.class_names = source->class_names();
-  const segment::GroundTruthSegmenter seg(gp);
-  pipeline::RunOptions ro;
-  ro.out_dir = tmp / "out";
-  ro.segmenter_name = "ground-truth";
-  ro.recon.threads = 2;
-  pipeline::FusionRun fusion(fusion::FusionParams{});
-  fusion.attach(ro);
-  (void)pipeline::run(*source, seg, ro);
+  OrbitRun run = orbit_run(tmp.path(), 12, 0.06, 3);
+  const io::SourceOptions& so = run.so;
+  const pipeline::RunOptions& ro = run.ro;
+  (void)pipeline::run(*run.source, *run.seg, ro);
   const auto objs = nlohmann::json::parse(io::read_file_bytes(ro.out_dir / "objects.json"));
   ASSERT_EQ(objs["objects"].size(), 4u);
 
