@@ -301,6 +301,16 @@ TEST(DepthEstimate, BilinearSampleIsExactForAffineGridsAndClamps) {
   EXPECT_FLOAT_EQ(e.sample(30, 40).second, 0.9f);
 }
 
+/// Every pixel of the instance selected, no contour ring or grazing drop: the depth mode alone.
+VjtrParams every_pixel(DepthMode mode) {
+  VjtrParams p;
+  p.depth = mode;
+  p.selection = PointSelection::All;
+  p.drop_within_px = 0;
+  p.max_tilt_deg = 90;
+  return p;
+}
+
 TEST(VjtrLearned, RepairsBledDepthWithTheEstimateAndKeepsAgreeingRawDepth) {
   Scene s = plane_scene();
   const Intrinsics K = s.frame.intrinsics;
@@ -310,11 +320,7 @@ TEST(VjtrLearned, RepairsBledDepthWithTheEstimateAndKeepsAgreeingRawDepth) {
   for (int v = 50; v < 60; ++v)
     for (int u = 70; u < 80; ++u) s.frame.depth.at(u, v) = 0.0f;
   const DepthEstimate e = grid_estimate(20, 5, 120, 64, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
-  VjtrParams p;
-  p.depth = DepthMode::Learned;
-  p.selection = PointSelection::All;
-  p.drop_within_px = 0;
-  p.max_tilt_deg = 90;
+  VjtrParams p = every_pixel(DepthMode::Learned);
   const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
   EXPECT_EQ(r.k, 100u * 80u);
   EXPECT_EQ(r.points.size(), r.k);
@@ -336,11 +342,7 @@ TEST(VjtrLearned, DropsAndCountsLowConfidenceAndNeedsAnEstimate) {
   DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
   for (int i = 0; i < 60; ++i)
     for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;  // left half unsure
-  VjtrParams p;
-  p.depth = DepthMode::Learned;
-  p.selection = PointSelection::All;
-  p.drop_within_px = 0;
-  p.max_tilt_deg = 90;
+  VjtrParams p = every_pixel(DepthMode::Learned);
   const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
   // Cell j < 30 covers u < 20 + 30 * 2 = 80; bilinear blending at u in [79, 81) mixes both sides.
   std::size_t expect_low = 0;
@@ -381,11 +383,7 @@ TEST(VjtrHybrid, RepairsLowConfidencePointsFromTheSurfaceAndKeepsTheLearnedElsew
   });
   for (int i = 0; i < 60; ++i)
     for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
-  VjtrParams p;
-  p.selection = PointSelection::All;
-  p.drop_within_px = 0;
-  p.max_tilt_deg = 90;
-  p.depth = DepthMode::Learned;
+  VjtrParams p = every_pixel(DepthMode::Learned);
   const VjtrResult learned = vjtr(s.frame, s.inst, 1, p, &e);
   p.depth = DepthMode::Hybrid;
   const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
@@ -428,11 +426,7 @@ TEST(VjtrHybrid, DropsOnlyWhereBothFailAndNeedsAnEstimate) {
   DepthEstimate e = grid_estimate(20, 5, 120, 60, [&](double u, double v) { return plane_depth(K, u, v, s.n, s.d); });
   for (int i = 0; i < 60; ++i)
     for (int j = 0; j < 30; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
-  VjtrParams p;
-  p.selection = PointSelection::All;
-  p.drop_within_px = 0;
-  p.max_tilt_deg = 90;
-  p.depth = DepthMode::Hybrid;
+  VjtrParams p = every_pixel(DepthMode::Hybrid);
   const VjtrResult r = vjtr(s.frame, s.inst, 1, p, &e);
   std::size_t expect_low = 0;
   for (int v = 20; v < 100; ++v)
@@ -479,11 +473,7 @@ TEST(VjtrHybrid, SurfaceFirstTakesTheSurfaceWhereItResolvesAndTheNetworkWhereItD
   });
   for (int i = 0; i < 60; ++i)
     for (int j = 50; j < 60; ++j) e.confidence[static_cast<std::size_t>(i) * 60 + j] = 0.1f;
-  VjtrParams p;
-  p.selection = PointSelection::All;
-  p.drop_within_px = 0;
-  p.max_tilt_deg = 90;
-  p.depth = DepthMode::Surface;
+  VjtrParams p = every_pixel(DepthMode::Surface);
   const VjtrResult surf = vjtr(s.frame, s.inst, 1, p);
   p.depth = DepthMode::Hybrid;
   p.hybrid_primary = HybridPrimary::Surface;

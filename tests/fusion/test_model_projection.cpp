@@ -26,6 +26,22 @@ Eigen::Isometry3d arc_pose(double deg) {
   return test::look_at(eye, centre, Eigen::Vector3d(0, 1, 0));
 }
 
+/// Fuses `frames` exact views of `spheres` (given in the arc's frame) 5 degrees apart from
+/// start_deg on, with known poses; the world is the first camera's. Returns the arc frame ->
+/// world transform (the first pose's inverse).
+Eigen::Isometry3d fuse_arc(Fuser& fuser, const std::vector<Sphere>& spheres, double start_deg, int frames,
+                           std::mt19937& rng, const std::vector<int>& class_ids = {}) {
+  const Eigen::Isometry3d T0_inv = arc_pose(start_deg).inverse();
+  std::vector<Sphere> world;
+  for (const auto& s : spheres) world.push_back({T0_inv * s.c, s.r});
+  for (int t = 0; t < frames; ++t) {
+    const Eigen::Isometry3d T = T0_inv * arc_pose(start_deg + 5.0 * t);
+    auto [f, rec] = test::render_scene(world, {}, T, 0.0, rng, static_cast<std::size_t>(t), class_ids);
+    (void)fuser.process(f, rec, T);
+  }
+  return T0_inv;
+}
+
 MaskImage mask_of(const LabelImage& l, std::uint16_t id) {
   MaskImage m(l.width, l.height, 0);
   for (std::size_t i = 0; i < l.size(); ++i) m.data[i] = l.data[i] == id;
@@ -45,14 +61,8 @@ TEST(ModelProjection, FusedSpheresProjectOntoTheirExactMasksWithOcclusion) {
   FusionParams prm;
   prm.min_weight = 1;
   Fuser fuser(prm);
-  const Eigen::Isometry3d T0_inv = arc_pose(-20).inverse();
-  for (int t = 0; t < 9; ++t) {
-    const Eigen::Isometry3d T = T0_inv * arc_pose(-20 + 5.0 * t);
-    // Scene in the world of camera 0: move the spheres and the table with T0_inv.
-    auto [f, rec] = test::render_scene({{T0_inv * a.c, a.r}, {T0_inv * b.c, b.r}}, {}, T, 0.0, rng,
-                                       static_cast<std::size_t>(t), {3, 4});
-    (void)fuser.process(f, rec, T);
-  }
+  // Scene in the world of camera 0: the spheres and the table move with T0_inv.
+  const Eigen::Isometry3d T0_inv = fuse_arc(fuser, {a, b}, -20, 9, rng, {3, 4});
   ASSERT_EQ(fuser.objects().size(), 2u);
   // A pose between the fused ones, with the table (not modelled) in the measured depth.
   const Eigen::Isometry3d T = T0_inv * arc_pose(2.5);
@@ -102,12 +112,7 @@ TEST(ModelProjection, UnmodelledOccluderAndEmptyInputs) {
   FusionParams prm;
   prm.min_weight = 1;
   Fuser fuser(prm);
-  const Eigen::Isometry3d T0_inv = arc_pose(-10).inverse();
-  for (int t = 0; t < 5; ++t) {
-    const Eigen::Isometry3d T = T0_inv * arc_pose(-10 + 5.0 * t);
-    auto [f, rec] = test::render_scene({{T0_inv * a.c, a.r}}, {}, T, 0.0, rng, static_cast<std::size_t>(t));
-    (void)fuser.process(f, rec, T);
-  }
+  const Eigen::Isometry3d T0_inv = fuse_arc(fuser, {a}, -10, 5, rng);
   // A small sphere in front of a, not modelled: its pixels leave a's mask (measured depth wins).
   const Eigen::Isometry3d T = T0_inv * arc_pose(0);
   const Sphere hand{T.translation() + 0.6 * (T0_inv * a.c - T.translation()), 0.02};
