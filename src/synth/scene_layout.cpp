@@ -164,15 +164,8 @@ Placed textured_object(const TexturedModel& m) {
     const Eigen::Vector3d q = p.R_rest * v.cast<double>();
     lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
   }
-  p.obj.mesh = m.mesh;
-  p.obj.class_id = m.class_id;
-  p.obj.class_name = m.name;
-  p.obj.kind = "model";
-  p.obj.source_model = m.obj_path;
-  p.obj.material.texture = m.texture;
-  p.obj.material.ir_albedo = m.ir_albedo;
+  p.obj = scene_object(m);
   p.obj.material.specular = 0.2;
-  p.obj.shadow_mesh = m.shadow_mesh;
   p.offset = Eigen::Vector3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
   p.height = hi.z() - lo.z();
   p.fp.circle = false;

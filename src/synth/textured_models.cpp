@@ -100,4 +100,17 @@ std::vector<TexturedModel> load_textured_models(const fs::path& dir, int threads
   return models;
 }
 
+SceneObject scene_object(const TexturedModel& m) {
+  SceneObject o;
+  o.mesh = m.mesh;
+  o.class_id = m.class_id;
+  o.class_name = m.name;
+  o.kind = "model";
+  o.source_model = m.obj_path;
+  o.material.texture = m.texture;
+  o.material.ir_albedo = m.ir_albedo;
+  o.shadow_mesh = m.shadow_mesh;
+  return o;
+}
+
 }  // namespace objrecon::synth

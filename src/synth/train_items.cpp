@@ -61,14 +61,7 @@ Item model_item(const TexturedModel& m, double upright_share, Rng& rng) {
   it.fp.circle = false;
   it.fp.half = 0.5 * (hi - lo).head<2>();
   it.fp.yaw = rng.uniform(0, 2 * kPi);
-  it.obj.mesh = m.mesh;
-  it.obj.class_id = m.class_id;
-  it.obj.class_name = m.name;
-  it.obj.kind = "model";
-  it.obj.source_model = m.obj_path;
-  it.obj.material.texture = m.texture;
-  it.obj.shadow_mesh = m.shadow_mesh;
-  it.obj.material.ir_albedo = m.ir_albedo;
+  it.obj = scene_object(m);
   it.obj.material.specular = rng.uniform(0.05, 0.45);
   it.obj.material.shininess = rng.uniform(10, 80);
   return it;

@@ -10,6 +10,7 @@
 
 #include "objrecon/core/mesh.hpp"
 #include "objrecon/synth/resting_poses.hpp"
+#include "objrecon/synth/scene.hpp"
 
 namespace objrecon::synth {
 
@@ -32,5 +33,9 @@ struct TexturedModel {
 /// without a stable resting pose; std::invalid_argument for bad params.
 [[nodiscard]] std::vector<TexturedModel> load_textured_models(const std::filesystem::path& dir, int threads = 1,
                                                               const RestingPoseParams& rest = {});
+
+/// `m` as a scene object in its own frame: mesh, class, kind "model", source file, texture,
+/// shadow mesh and NIR albedo. The pose and the rest of the material are the caller's.
+[[nodiscard]] SceneObject scene_object(const TexturedModel& m);
 
 }  // namespace objrecon::synth
