@@ -59,9 +59,9 @@ io::FakeLiveParams parse_fake_faults(const std::string& spec) {
 
 std::unique_ptr<io::FrameSource> open_input(const std::string& input, const std::string& format, double depth_scale,
                                             const std::string& fake_faults) {
-  // A live source keeps its own clock: the PNG codecs are loaded before it starts, not at the
-  // first frame written.
-  if (input == "live" || input.rfind("fake:", 0) == 0) io::load_image_codecs();
+  // A live device keeps its own clock: the PNG codecs are loaded before it starts, not at the
+  // first frame written (the fake device loads them itself, since it also decodes).
+  if (input == "live") io::load_image_codecs();
   if (input == "live") {
 #ifdef OBJRECON_HAVE_FREENECT
     return std::make_unique<io::LiveGuard>([] { return std::make_unique<io::FreenectSource>(io::FreenectParams{}); },

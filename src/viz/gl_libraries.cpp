@@ -69,16 +69,11 @@ OBJRECON_FORWARD(glfw, void, glfwSwapBuffers, (GLFWwindow * w), (w))
 OBJRECON_FORWARD(glfw, void, glfwPollEvents, (void), ())
 OBJRECON_FORWARD(glfw, int, glfwWindowShouldClose, (GLFWwindow * w), (w))
 OBJRECON_FORWARD(glfw, void, glfwSetWindowShouldClose, (GLFWwindow * w, int value), (w, value))
-OBJRECON_FORWARD(glfw, void, glfwSetWindowTitle, (GLFWwindow * w, const char* title), (w, title))
 OBJRECON_FORWARD(glfw, void, glfwSetWindowUserPointer, (GLFWwindow * w, void* p), (w, p))
 OBJRECON_FORWARD(glfw, void*, glfwGetWindowUserPointer, (GLFWwindow * w), (w))
 OBJRECON_FORWARD(glfw, void, glfwGetFramebufferSize, (GLFWwindow * w, int* width, int* height),
                  (w, width, height))
-OBJRECON_FORWARD(glfw, void, glfwGetWindowSize, (GLFWwindow * w, int* width, int* height),
-                 (w, width, height))
 OBJRECON_FORWARD(glfw, void, glfwGetCursorPos, (GLFWwindow * w, double* x, double* y), (w, x, y))
-OBJRECON_FORWARD(glfw, int, glfwGetKey, (GLFWwindow * w, int key), (w, key))
-OBJRECON_FORWARD(glfw, double, glfwGetTime, (void), ())
 OBJRECON_FORWARD(glfw, GLFWkeyfun, glfwSetKeyCallback, (GLFWwindow * w, GLFWkeyfun f), (w, f))
 OBJRECON_FORWARD(glfw, GLFWmousebuttonfun, glfwSetMouseButtonCallback,
                  (GLFWwindow * w, GLFWmousebuttonfun f), (w, f))
@@ -86,8 +81,6 @@ OBJRECON_FORWARD(glfw, GLFWcursorposfun, glfwSetCursorPosCallback,
                  (GLFWwindow * w, GLFWcursorposfun f), (w, f))
 OBJRECON_FORWARD(glfw, GLFWscrollfun, glfwSetScrollCallback, (GLFWwindow * w, GLFWscrollfun f),
                  (w, f))
-OBJRECON_FORWARD(glfw, GLFWframebuffersizefun, glfwSetFramebufferSizeCallback,
-                 (GLFWwindow * w, GLFWframebuffersizefun f), (w, f))
 #endif
 
 }  // extern "C"
