@@ -97,8 +97,7 @@ void add_fusion_options(CLI::App& cmd, RunCliOptions& o) {
       ->check(CLI::IsMember({"static", "all"}));
   cmd.add_option("--segment-every", o.segment_every,
                  "--fuse: segment every N-th frame; the others carry the masks by projecting the object models")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->capture_default_str();
   cmd.add_option("--fuse-voxel", f.tsdf.voxel_size, "--fuse: voxel size, m")->capture_default_str();
   cmd.add_option("--fuse-truncation", f.tsdf.truncation, "--fuse: TSDF truncation, m")->capture_default_str();
   cmd.add_option("--fuse-min-weight", f.min_weight, "--fuse: output only voxels fused from this many views")
@@ -150,6 +149,7 @@ int run_command(const RunCliOptions& o) {
       throw std::invalid_argument("--resume and --repeat: a repeated recording overwrites its outputs, it cannot be resumed");
     if (o.resume && o.fuse)
       throw std::invalid_argument("--resume and --fuse: the fused models are not saved between runs, so a fused run cannot be resumed; rerun it without --resume");
+    if (o.segment_every == 0) throw std::invalid_argument("--segment-every must be >= 1");
     auto source = io::open_source(source_options(o));
     if (o.repeat > 1) source = io::repeat_source(std::move(source), o.repeat);
     ro.input_digest = pipeline::input_digest(o.input);

@@ -20,6 +20,10 @@ if(TARGET objrecon)
            COMMAND ${OBJRECON_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/soak --frames 1000 --objrecon $<TARGET_FILE:objrecon>
                    --work ${CMAKE_CURRENT_BINARY_DIR}/soak)
   set_tests_properties(soak_1000 PROPERTIES TIMEOUT 900 LABELS soak)
+  # The --fuse options misused or out of range: one error line, exit 1, nothing written.
+  add_test(NAME run_option_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_option_errors.sh
+                                          $<TARGET_FILE:objrecon> ${CMAKE_CURRENT_BINARY_DIR}/run_option_errors)
+  set_tests_properties(run_option_errors PROPERTIES TIMEOUT 300)
 endif()
 objrecon_add_test(test_fusion_run SOURCES test_fusion_run.cpp LIBS objrecon::pipeline objrecon::eval objrecon::synth objrecon::segment nlohmann_json::nlohmann_json)
 objrecon_add_test(test_segment_every SOURCES test_segment_every.cpp LIBS objrecon::pipeline objrecon::eval objrecon::synth objrecon::segment nlohmann_json::nlohmann_json)
