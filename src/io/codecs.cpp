@@ -1,5 +1,6 @@
 #include "codecs.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -23,13 +24,16 @@ constexpr const char* kModule = "libobjrecon_io_codecs.so";
 
 Codecs load() {
   std::vector<std::string> candidates;
+  auto add = [&](const std::string& c) {  // in the build tree the first two are the same file
+    if (std::find(candidates.begin(), candidates.end(), c) == candidates.end()) candidates.push_back(c);
+  };
   const auto here = folder_of_object(reinterpret_cast<const void*>(&load));
-  if (!here.empty()) candidates.push_back((here / kModule).string());
+  if (!here.empty()) add((here / kModule).string());
 #ifdef OBJRECON_IO_CODECS_BUILD_DIR  // a static libobjrecon_io, in the build tree or installed
-  candidates.push_back(std::string(OBJRECON_IO_CODECS_BUILD_DIR) + "/" + kModule);
-  candidates.push_back(std::string(OBJRECON_IO_CODECS_INSTALL_DIR) + "/" + kModule);
+  add(std::string(OBJRECON_IO_CODECS_BUILD_DIR) + "/" + kModule);
+  add(std::string(OBJRECON_IO_CODECS_INSTALL_DIR) + "/" + kModule);
 #endif
-  candidates.emplace_back(kModule);
+  add(kModule);
   const auto lib = DynamicLibrary::open(candidates, "objrecon's image codecs (OpenCV imgcodecs)");
   if (lib.function<AbiFn>("objrecon_io_codecs_abi")() != 1)
     throw std::runtime_error(lib.path() + ": image codecs module of another objrecon version");
