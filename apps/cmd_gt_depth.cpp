@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "objrecon/eval/evaluate.hpp"
+#include "objrecon/eval/recon_reader.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/io/image_io.hpp"
 #include "objrecon/io/mesh_io.hpp"
@@ -27,6 +28,7 @@ int run_gt_depth_command(const GtDepthCliOptions& o) {
     const auto names = source->class_names();
     if (!models || names.empty())
       throw std::invalid_argument(o.input + ": scene has no models/ folder");
+    eval::check_models(*models, names);  // an oversized model is refused before a frame is read
     std::map<int, TriangleMesh> meshes;
     std::filesystem::create_directories(o.out);
     const std::size_t total = source->size().value_or(0);

@@ -17,9 +17,10 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Runtime dependencies from the ELF files (dpkg-shlibdeps); the package's own libraries get a
 # shlibs file so that they resolve among themselves.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-# libobjrecon_viz opens OSMesa and GLFW at run time (src/viz/gl_libraries.cpp), so
-# dpkg-shlibdeps cannot see them; the shlibdeps list is appended to this one.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "libosmesa6, libglfw3")
+# libobjrecon_viz opens OSMesa and GLFW at run time (src/viz/gl_libraries.cpp), and
+# libobjrecon_io opens libmatio (src/io/matio_library.cpp), so dpkg-shlibdeps cannot see them;
+# the shlibdeps list is appended to this one.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libosmesa6, libglfw3, libmatio11")
 set(CPACK_DEBIAN_PACKAGE_GENERATE_SHLIBS ON)
 # Building against the headers needs Eigen (find_dependency in objrecon-config.cmake).
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libeigen3-dev, cmake, g++")

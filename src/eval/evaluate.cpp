@@ -243,6 +243,7 @@ EvalReport evaluate(const io::SourceOptions& scene, const std::filesystem::path&
   const auto total = source->size();
   if (!total) throw std::invalid_argument(source->description() + ": a live source cannot be evaluated");
   ModelCache models(*models_dir, source->class_names(), params.threads);
+  check_inputs(recon_dir, models_dir, source->class_names());
 
   EvalReport report;
   report.scene = scene.path.string();

@@ -1,4 +1,5 @@
 #include "objrecon/eval/fused_eval.hpp"
+#include "objrecon/eval/recon_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -198,6 +199,7 @@ FusedEvalReport evaluate_fused(const io::SourceOptions& scene, const std::filesy
   const auto models_dir = source->models_dir();
   if (!models_dir) throw std::invalid_argument(source->description() + ": has no object models folder");
   const auto names = source->class_names();
+  check_models(*models_dir, names);
   const json objects_json = json::parse(io::read_file_bytes(dir / "objects.json"), nullptr, false);
   if (objects_json.is_discarded() || !objects_json.contains("objects"))
     throw io::IoError((dir / "objects.json").string() + ": not the objects.json of run --fuse");

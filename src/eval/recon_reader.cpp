@@ -9,6 +9,7 @@
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/frame_source.hpp"
 #include "objrecon/io/image_io.hpp"
+#include "objrecon/io/mesh_io.hpp"
 
 namespace objrecon::eval {
 
@@ -104,6 +105,24 @@ ReconFrame read_recon_frame(const std::filesystem::path& dir, const std::string&
     }
   }
   return f;
+}
+
+void check_models(const std::filesystem::path& models_dir, const std::vector<std::string>& class_names) {
+  for (const auto& name : class_names) {
+    if (!name.empty()) io::check_obj(models_dir / name / "textured_simple.obj");
+  }
+}
+
+void check_inputs(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& models_dir,
+                  const std::vector<std::string>& class_names) {
+  if (models_dir) check_models(*models_dir, class_names);
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const auto& p = it->path();
+    if (p.extension() != ".json") continue;
+    const auto ply = file_of(dir, p.stem().string(), ".ply");
+    if (std::filesystem::is_regular_file(ply)) (void)io::check_ply(ply);
+  }
 }
 
 }  // namespace objrecon::eval

@@ -33,12 +33,14 @@ set_target_properties(objrecon_io_codecs PROPERTIES CXX_VISIBILITY_PRESET hidden
 target_link_libraries(objrecon_io_codecs PRIVATE objrecon_io_opencv_imgcodecs objrecon_warnings)
 install(TARGETS objrecon_io_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
-# libmatio, likewise (tests use it to write .mat fixtures).
+# libmatio: io and synth only need its header, since io opens the library on the first .mat
+# file (matio_library.cpp); tests link it to write .mat fixtures.
 find_library(MATIO_LIBRARY NAMES matio REQUIRED)
 find_path(MATIO_INCLUDE_DIR NAMES matio.h REQUIRED)
+add_library(objrecon_io_matio_headers INTERFACE)
+target_include_directories(objrecon_io_matio_headers SYSTEM INTERFACE ${MATIO_INCLUDE_DIR})
 add_library(objrecon_io_matio INTERFACE)
-target_include_directories(objrecon_io_matio SYSTEM INTERFACE ${MATIO_INCLUDE_DIR})
-target_link_libraries(objrecon_io_matio INTERFACE ${MATIO_LIBRARY})
+target_link_libraries(objrecon_io_matio INTERFACE objrecon_io_matio_headers ${MATIO_LIBRARY})
 
 add_library(objrecon_io
   atomic_file.cpp
@@ -53,6 +55,7 @@ add_library(objrecon_io
   intrinsics_io.cpp
   repeat_source.cpp
   mat_check.cpp
+  matio_library.cpp
   mesh_io.cpp
   tum_source.cpp
   ycbv_meta.cpp
@@ -63,7 +66,7 @@ target_include_directories(objrecon_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 find_package(ZLIB REQUIRED)  # mat_check.cpp inflates the headers of compressed .mat variables
 target_link_libraries(objrecon_io PUBLIC objrecon::core
-                      PRIVATE objrecon_io_opencv_core objrecon_io_matio nlohmann_json::nlohmann_json ZLIB::ZLIB
+                      PRIVATE objrecon_io_opencv_core objrecon_io_matio_headers nlohmann_json::nlohmann_json ZLIB::ZLIB
                               ${CMAKE_DL_LIBS} objrecon_warnings)
 # Built whenever io is; codecs.cpp also looks in the module's build folder (a static io, tests).
 add_dependencies(objrecon_io objrecon_io_codecs)

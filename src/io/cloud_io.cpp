@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <string_view>
 
@@ -119,6 +120,22 @@ std::size_t parse_header(const fs::path& path, const std::string& bytes, std::si
   }
 }
 
+/// The declared count against the limit and against the `have` data bytes that follow the header.
+void check_count(const fs::path& path, std::size_t n, std::size_t have, const InputLimits& limits) {
+  if (n > limits.max_cloud_points) {
+    throw IoError(path.string() + ": header declares " + std::to_string(n) +
+                  " vertices, over the limit of " + std::to_string(limits.max_cloud_points) +
+                  " (InputLimits::max_cloud_points)");
+  }
+  if (n > have / kPlyRecordBytes || have != n * kPlyRecordBytes) {
+    const std::string expect =
+        n > have / kPlyRecordBytes ? "truncated" : "trailing bytes after the vertex data";
+    throw IoError(path.string() + ": " + expect + ": header declares " + std::to_string(n) +
+                  " vertices (" + std::to_string(n) + " x " + std::to_string(kPlyRecordBytes) +
+                  " bytes), found " + std::to_string(have) + " data bytes");
+  }
+}
+
 }  // namespace
 
 void write_ply(const fs::path& path, const std::vector<ObjectPoint>& points) {
@@ -151,19 +168,7 @@ std::vector<ObjectPoint> read_ply(const fs::path& path, const InputLimits& limit
   const std::string bytes = read_file_bytes(path);
   std::size_t offset = 0;
   const std::size_t n = parse_header(path, bytes, offset);
-  if (n > limits.max_cloud_points) {
-    throw IoError(path.string() + ": header declares " + std::to_string(n) +
-                  " vertices, over the limit of " + std::to_string(limits.max_cloud_points) +
-                  " (InputLimits::max_cloud_points)");
-  }
-  const std::size_t have = bytes.size() - offset;
-  if (n > have / kPlyRecordBytes || have != n * kPlyRecordBytes) {
-    const std::string expect =
-        n > have / kPlyRecordBytes ? "truncated" : "trailing bytes after the vertex data";
-    throw IoError(path.string() + ": " + expect + ": header declares " + std::to_string(n) +
-                  " vertices (" + std::to_string(n) + " x " + std::to_string(kPlyRecordBytes) +
-                  " bytes), found " + std::to_string(have) + " data bytes");
-  }
+  check_count(path, n, bytes.size() - offset, limits);
   std::vector<ObjectPoint> points(n);
   const auto* rec = reinterpret_cast<const unsigned char*>(bytes.data() + offset);
   for (ObjectPoint& pt : points) {
@@ -205,6 +210,25 @@ void write_pcd(const fs::path& path, const std::vector<ObjectPoint>& points) {
     rec += kRecord;
   }
   write_bytes_atomic(path, out);
+}
+
+std::size_t check_ply(const fs::path& path, const InputLimits& limits) {
+  check_file_size(path, limits.max_mesh_bytes, "PLY file", "max_mesh_bytes");
+  constexpr std::size_t kPrefix = 4096;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(path.string() + ": cannot open PLY file");
+  std::string prefix(kPrefix, '\0');
+  in.read(prefix.data(), static_cast<std::streamsize>(kPrefix));
+  prefix.resize(static_cast<std::size_t>(in.gcount()));
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw IoError(path.string() + ": cannot read the size of the PLY file");
+  // A header that does not end inside the prefix is read_ply's to judge.
+  if (size > prefix.size() && prefix.find("\nend_header") == std::string::npos) return 0;
+  std::size_t offset = 0;
+  const std::size_t n = parse_header(path, prefix, offset);
+  check_count(path, n, static_cast<std::size_t>(size) - offset, limits);
+  return n;
 }
 
 }  // namespace objrecon::io

@@ -167,8 +167,12 @@ class ObjParser {
 
 }  // namespace
 
-TriangleMesh read_obj(const fs::path& path, const InputLimits& limits) {
+void check_obj(const fs::path& path, const InputLimits& limits) {
   check_file_size(path, limits.max_mesh_bytes, "OBJ file", "max_mesh_bytes");
+}
+
+TriangleMesh read_obj(const fs::path& path, const InputLimits& limits) {
+  check_obj(path, limits);
   const std::string text = read_file_bytes(path);
   return ObjParser(path, limits).parse(text);
 }

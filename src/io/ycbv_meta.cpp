@@ -1,6 +1,6 @@
 #include "objrecon/io/ycbv_meta.hpp"
 
-#include <matio.h>
+#include "objrecon/io/matio_library.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -17,10 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 
 struct MatCloser {
-  void operator()(mat_t* m) const { Mat_Close(m); }
+  void operator()(mat_t* m) const { matio().Close(m); }
 };
 struct VarFreer {
-  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+  void operator()(matvar_t* v) const { matio().VarFree(v); }
 };
 using MatPtr = std::unique_ptr<mat_t, MatCloser>;
 using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
@@ -46,7 +46,7 @@ class MetaReader {
     // such); check them first.
     const std::string problem = detail::check_mat5(read_file_bytes(path_));
     if (!problem.empty()) fail(problem);
-    mat_.reset(Mat_Open(path_.c_str(), MAT_ACC_RDONLY));
+    mat_.reset(matio().Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) fail("cannot open as a MATLAB file (corrupt or not a .mat file)");
   }
 
@@ -56,7 +56,7 @@ class MetaReader {
 
   /// Element count of `name` from its header alone; fails over limits_.max_mat_elements.
   void check_size(const char* name, const std::string& var) const {
-    VarPtr info(Mat_VarReadInfo(mat_.get(), name));
+    VarPtr info(matio().VarReadInfo(mat_.get(), name));
     if (!info) fail(var + " is missing or unreadable");
     if (info->rank < 0 || (info->rank > 0 && info->dims == nullptr))
       fail(var + " has a corrupt header");
@@ -76,7 +76,7 @@ class MetaReader {
   Array read(const char* name) const {
     const std::string var = std::string("variable '") + name + "'";
     check_size(name, var);
-    VarPtr v(Mat_VarRead(mat_.get(), name));
+    VarPtr v(matio().VarRead(mat_.get(), name));
     if (!v) fail(var + " is missing or unreadable");
     Array a;
     std::uint64_t n = 1;
@@ -86,7 +86,7 @@ class MetaReader {
     }
     if (n > limits_.max_mat_elements) fail(var + " changed size between its header and its data");
     if (v->isComplex) fail(var + " is complex, expected a real numeric array");
-    const std::size_t elem = Mat_SizeOfClass(v->class_type);
+    const std::size_t elem = matio().SizeOfClass(v->class_type);
     if (v->class_type < MAT_C_DOUBLE || v->class_type > MAT_C_UINT64 || elem == 0) {
       fail(var + " is not a numeric array");
     }

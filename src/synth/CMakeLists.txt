@@ -24,5 +24,5 @@ add_library(objrecon::synth ALIAS objrecon_synth)
 target_include_directories(objrecon_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_synth PUBLIC objrecon::core objrecon::io Threads::Threads
-                      PRIVATE objrecon_io_matio nlohmann_json::nlohmann_json objrecon_warnings)
+                      PRIVATE objrecon_io_matio_headers nlohmann_json::nlohmann_json objrecon_warnings)
 objrecon_install_library(objrecon_synth synth)

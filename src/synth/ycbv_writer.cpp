@@ -1,6 +1,6 @@
 #include "objrecon/synth/ycbv_writer.hpp"
 
-#include <matio.h>
+#include "objrecon/io/matio_library.hpp"
 #include <unistd.h>
 
 #include <cerrno>
@@ -56,11 +56,11 @@ class TempPath {
 };
 
 void put(mat_t* mat, const fs::path& path, const char* name, std::vector<std::size_t> dims, std::vector<double> data) {
-  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, static_cast<int>(dims.size()), dims.data(),
+  matvar_t* v = io::matio().VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, static_cast<int>(dims.size()), dims.data(),
                               data.data(), MAT_F_DONT_COPY_DATA);
   if (v == nullptr) fail(path, std::string("cannot create MATLAB variable '") + name + "'");
-  const int rc = Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE);
-  Mat_VarFree(v);
+  const int rc = io::matio().VarWrite(mat, v, MAT_COMPRESSION_NONE);
+  io::matio().VarFree(v);
   if (rc != 0) fail(path, std::string("cannot write MATLAB variable '") + name + "'");
 }
 
@@ -76,7 +76,7 @@ void append_34(const Eigen::Isometry3d& T, std::vector<double>& out) {
 void write_ycbv_meta(const fs::path& path, const Intrinsics& K, double factor_depth, const std::vector<ObjectPose>& poses,
                      const Eigen::Isometry3d& T_cam_world) {
   TempPath tmp(path);
-  mat_t* mat = Mat_CreateVer(tmp.path().c_str(), "MATLAB 5.0 MAT-file, written by objrecon synth", MAT_FT_MAT5);
+  mat_t* mat = io::matio().CreateVer(tmp.path().c_str(), "MATLAB 5.0 MAT-file, written by objrecon synth", MAT_FT_MAT5);
   if (mat == nullptr) fail(path, "cannot create MATLAB file");
   try {
     const Eigen::Matrix3d k = K.matrix();
@@ -98,10 +98,10 @@ void write_ycbv_meta(const fs::path& path, const Intrinsics& K, double factor_de
     append_34(T_cam_world, rt);
     put(mat, path, "rotation_translation_matrix", {3, 4}, rt);
   } catch (...) {
-    Mat_Close(mat);
+    io::matio().Close(mat);
     throw;
   }
-  if (Mat_Close(mat) != 0) fail(path, "cannot finish MATLAB file");
+  if (io::matio().Close(mat) != 0) fail(path, "cannot finish MATLAB file");
   tmp.commit();
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <fstream>
 #include <string>
 
 #include "image_header.hpp"
@@ -164,6 +165,60 @@ TEST(InputLimits, RefusesObjMeshesOverTheirBounds) {
   lim.max_mesh_bytes = 10;
   EXPECT_CONTAINS(io_error([&] { (void)read_obj(tmp / "m.obj", lim); }),
                   "OBJ file is 42 bytes, over the limit of 10 bytes");
+}
+
+TEST(InputLimits, CheckPlyRefusesFromTheHeaderWhatReadPlyRefuses) {
+  TempDir tmp;
+  const std::vector<ObjectPoint> pts(5);
+  write_ply(tmp / "ok.ply", pts);
+  EXPECT_EQ(check_ply(tmp / "ok.ply"), 5u);
+  const std::string bytes = objrecon::testing::slurp(tmp / "ok.ply");
+  const auto at = bytes.find("element vertex 5");
+  ASSERT_NE(at, std::string::npos);
+  const auto with_count = [&](const std::string& n) {
+    return bytes.substr(0, at) + "element vertex " + n + bytes.substr(at + 16);
+  };
+  // Each bad file gets the same message from both: the header's claim, a count the size does not
+  // hold, trailing bytes, another layout, a file over the size bound.
+  const std::pair<std::string, std::string> cases[] = {
+      {with_count("1000000000"), "over the limit of 16777216 (InputLimits::max_cloud_points)"},
+      {with_count("6"), "truncated: header declares 6 vertices"},
+      {with_count("4"), "trailing bytes after the vertex data"},
+      {"ply\nformat ascii 1.0\n", "expected binary_little_endian"},
+      {"PLY?", "not a PLY file"},
+  };
+  for (const auto& [content, message] : cases) {
+    write_bytes(tmp / "bad.ply", content);
+    const std::string by_check = io_error([&] { (void)check_ply(tmp / "bad.ply"); });
+    EXPECT_CONTAINS(by_check, (tmp / "bad.ply").string() + ": ");
+    EXPECT_CONTAINS(by_check, message);
+    EXPECT_EQ(by_check, io_error([&] { (void)read_ply(tmp / "bad.ply"); })) << message;
+  }
+  InputLimits lim;
+  lim.max_mesh_bytes = 50;
+  EXPECT_CONTAINS(io_error([&] { (void)check_ply(tmp / "ok.ply", lim); }), "PLY file is ");
+  // A header that runs past the 4 KiB it reads is left to read_ply.
+  std::string long_header = "ply\nformat binary_little_endian 1.0\n";
+  while (long_header.size() < 5000) long_header += "comment padding padding padding padding\n";
+  write_bytes(tmp / "long.ply", long_header + bytes.substr(bytes.find("element vertex")));
+  EXPECT_EQ(check_ply(tmp / "long.ply"), 0u);
+  EXPECT_EQ(read_ply(tmp / "long.ply").size(), 5u);
+}
+
+TEST(InputLimits, CheckObjRefusesAnOversizedFileWithoutReadingIt) {
+  TempDir tmp;
+  write_bytes(tmp / "m.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  InputLimits lim;
+  EXPECT_NO_THROW(check_obj(tmp / "m.obj", lim));
+  EXPECT_NO_THROW(check_obj(tmp / "missing.obj", lim));  // read_obj reports it
+  lim.max_mesh_bytes = 10;
+  EXPECT_EQ(io_error([&] { check_obj(tmp / "m.obj", lim); }),
+            io_error([&] { (void)read_obj(tmp / "m.obj", lim); }));
+  // Sparse, so that the check is shown not to read: 300 MB that would take seconds to parse.
+  { std::ofstream(tmp / "big.obj").close(); }
+  fs::resize_file(tmp / "big.obj", 300ull << 20);
+  EXPECT_CONTAINS(io_error([&] { check_obj(tmp / "big.obj"); }),
+                  "OBJ file is 314572800 bytes, over the limit of 268435456 bytes (InputLimits::max_mesh_bytes)");
 }
 
 TEST(InputLimits, RefusesAMatVariableWithAbsurdDimensionsFromItsHeader) {

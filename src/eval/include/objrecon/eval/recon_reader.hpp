@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,5 +45,15 @@ struct ReconFrame {
 /// not width x height, or a point whose pixel lies outside it.
 [[nodiscard]] ReconFrame read_recon_frame(const std::filesystem::path& dir, const std::string& frame_id,
                                           int width, int height);
+
+/// Before any frame is read: every FID.ply beside an FID.json in `dir` passes io::check_ply
+/// (size, layout, declared count), and every `models_dir/NAME/textured_simple.obj` of the class
+/// names passes io::check_obj. So an oversized file is refused before a frame is decoded.
+/// Throws io::IoError naming the file.
+void check_inputs(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& models_dir,
+                  const std::vector<std::string>& class_names);
+
+/// The model check of check_inputs alone (for commands that read no reconstruction).
+void check_models(const std::filesystem::path& models_dir, const std::vector<std::string>& class_names);
 
 }  // namespace objrecon::eval

@@ -44,4 +44,11 @@ void write_pcd(const std::filesystem::path& path, const std::vector<ObjectPoint>
 [[nodiscard]] std::vector<ObjectPoint> read_ply(const std::filesystem::path& path,
                                                 const InputLimits& limits = {});
 
+/// What read_ply refuses from the file size and the header alone, without reading the vertex
+/// data: a file over limits.max_mesh_bytes, another layout, a declared count over
+/// limits.max_cloud_points, and a count the file's size does not match. Reads at most the first
+/// 4 KiB; a header longer than that is left to read_ply. Returns the declared vertex count.
+/// Lets a command refuse a bad PLY before it does any other work. Throws IoError as read_ply.
+std::size_t check_ply(const std::filesystem::path& path, const InputLimits& limits = {});
+
 }  // namespace objrecon::io

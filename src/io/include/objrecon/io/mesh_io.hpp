@@ -20,4 +20,9 @@ namespace objrecon::io {
 [[nodiscard]] TriangleMesh read_obj(const std::filesystem::path& path,
                                     const InputLimits& limits = {});
 
+/// The bound read_obj checks before reading: throws IoError when the file is larger than
+/// limits.max_mesh_bytes (a missing file is left to read_obj). Lets a command refuse an oversized
+/// model before it decodes a frame.
+void check_obj(const std::filesystem::path& path, const InputLimits& limits = {});
+
 }  // namespace objrecon::io
