@@ -73,8 +73,19 @@ struct ReadItem {
   std::optional<FrameRecord> done;  ///< Resuming: the frame's outputs are complete already.
 };
 
+/// What the writer needs of a frame: its images are released before the frame is queued for
+/// writing, so that the frames waiting there hold only their results (bounded, smaller peak heap).
+struct FrameHeader {
+  std::string id;
+  std::size_t index = 0;
+  int width = 0, height = 0;
+  Intrinsics intrinsics;
+
+  static FrameHeader of(const Frame& f) { return {f.id, f.index, f.depth.width, f.depth.height, f.intrinsics}; }
+};
+
 struct WriteItem {
-  Frame frame;
+  FrameHeader frame;
   FrameReconstruction rec;
   StageTimes t;
   std::optional<FrameRecord> done;
@@ -200,7 +211,7 @@ void RunOptions::validate() const {
     throw std::invalid_argument("run: segment_every > 1 needs masks to carry between segmentations (fusion)");
 }
 
-std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const StageTimes& t,
+std::string frame_json(const FrameHeader& frame, const FrameReconstruction& rec, const StageTimes& t,
                        const RunOptions& options, bool masks_carried) {
   json inst = json::array();
   for (const auto& o : rec.objects) {
@@ -225,8 +236,8 @@ std::string frame_json(const Frame& frame, const FrameReconstruction& rec, const
   }
   json j{{"frame", frame.id},
          {"index", frame.index},
-         {"width", frame.depth.width},
-         {"height", frame.depth.height},
+         {"width", frame.width},
+         {"height", frame.height},
          {"intrinsics",
           {{"fx", frame.intrinsics.fx}, {"fy", frame.intrinsics.fy}, {"cx", frame.intrinsics.cx},
            {"cy", frame.intrinsics.cy}, {"skew", frame.intrinsics.skew}}},
@@ -335,7 +346,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     std::vector<Instance> inst;
     while (auto item = to_compute.pop()) {
       if (item->done) {
-        if (!to_write.push(WriteItem{std::move(item->frame), {}, item->t, item->done})) break;
+        if (!to_write.push(WriteItem{FrameHeader::of(item->frame), {}, item->t, item->done})) break;
         continue;
       }
       auto t0 = Clock::now();
@@ -352,7 +363,9 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         options.on_frame(item->frame, rec);
         item->t.fuse = ms_since(t0);
       }
-      if (!to_write.push(WriteItem{std::move(item->frame), std::move(rec), item->t, {}, carried})) break;
+      WriteItem out{FrameHeader::of(item->frame), std::move(rec), item->t, {}, carried};
+      item.reset();  // the frame's images are freed here, not after the write
+      if (!to_write.push(std::move(out))) break;
     }
   } catch (...) {
     error.set(std::current_exception());
