@@ -110,6 +110,7 @@ io::SourceOptions source_options(const RunCliOptions& o) {
   so.format = io::parse_format(o.format);
   so.depth_scale = o.depth_scale;
   so.tum_intrinsics = o.tum_intrinsics;
+  so.read_labels = o.segmenter.name == "ground-truth";  // nothing else in run reads them
   const std::string& m = o.max_image_size;
   const auto x = m.find('x');
   std::size_t used_w = 0, used_h = 0;

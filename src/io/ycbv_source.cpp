@@ -37,11 +37,12 @@ std::vector<std::string> read_class_names(const fs::path& models) {
 
 class YcbvSource final : public IndexedSource {
  public:
-  YcbvSource(fs::path scene, std::vector<std::string> stems, InputLimits limits)
+  YcbvSource(fs::path scene, std::vector<std::string> stems, InputLimits limits, bool read_labels)
       : IndexedSource(stems.size()),
         scene_(std::move(scene)),
         stems_(std::move(stems)),
-        limits_(limits) {
+        limits_(limits),
+        read_labels_(read_labels) {
     models_ = find_models_dir(scene_);
     if (models_) names_ = read_class_names(*models_);
   }
@@ -66,7 +67,7 @@ class YcbvSource final : public IndexedSource {
     Frame f = read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth,
                         DepthEncoding::Uint16, limits_);
     std::error_code ec;
-    if (fs::exists(label, ec)) {
+    if (read_labels_ && fs::exists(label, ec)) {
       f.gt_label = read_label_png(label, limits_);
       if (!f.gt_label->same_size(f.color)) {
         throw IoError(label.string() + ": label is " + std::to_string(f.gt_label->width) + "x" +
@@ -89,6 +90,7 @@ class YcbvSource final : public IndexedSource {
   fs::path scene_;
   std::vector<std::string> stems_;
   InputLimits limits_;
+  bool read_labels_;
   std::optional<fs::path> models_;
   std::vector<std::string> names_;
 };
@@ -114,7 +116,7 @@ std::unique_ptr<FrameSource> open_ycbv(const SourceOptions& options) {
     require_file(scene / (s + "-depth.png"), "depth image of frame " + s);
     require_file(scene / (s + "-meta.mat"), "meta file of frame " + s);
   }
-  return std::make_unique<YcbvSource>(scene, std::move(stems), options.limits);
+  return std::make_unique<YcbvSource>(scene, std::move(stems), options.limits, options.read_labels);
 }
 
 }  // namespace objrecon::io::detail

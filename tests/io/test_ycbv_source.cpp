@@ -244,6 +244,22 @@ TEST(YcbvSource, LabelOfWrongSize) {
   expect_next_fails(s, {s.file(0, "label.png").string(), "10x9"});
 }
 
+TEST(YcbvSource, LabelsCanBeLeftUnread) {
+  const Scene s;
+  // A label image that would fail the frame (wrong size) is not even opened.
+  imwrite_or_throw(s.file(0, "label.png"), random_mat(kH, kW - 2, CV_8UC1, 1, 3));
+  SourceOptions o;
+  o.path = s.dir;
+  o.read_labels = false;
+  auto src = open_source(o);
+  auto f = src->next();
+  ASSERT_TRUE(f.has_value());
+  EXPECT_FALSE(f->gt_label.has_value());
+  ASSERT_EQ(f->gt_poses.size(), 2u);  // poses and intrinsics come from meta.mat either way
+  EXPECT_DOUBLE_EQ(f->intrinsics.skew, 0.5);
+  ASSERT_TRUE(f->depth.same_size(kW, kH));
+}
+
 TEST(YcbvSource, CorruptColourAndMeta) {
   const Scene s;
   objrecon::testing::write_bytes(s.file(0, "color.png"), "garbage");

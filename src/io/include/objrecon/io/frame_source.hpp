@@ -39,6 +39,10 @@ struct SourceOptions {
   /// Bounds on every file the source reads (frame size 4096x4096, file sizes, meta.mat arrays);
   /// see input_limits.hpp.
   InputLimits limits;
+  /// YCB-Video (and synthetic scenes in its layout): read each frame's label image into
+  /// Frame::gt_label. Only the ground-truth segmenter and evaluation use it; without it a frame is
+  /// read faster and holds 0.3 MB less (640x480). Poses and intrinsics are read either way.
+  bool read_labels = true;
 
   /// Throws std::invalid_argument unless depth_scale is finite and > 0, tum_max_dt is finite
   /// and >= 0 and limits.validate() passes. open_source calls it.
