@@ -23,3 +23,4 @@ target_link_libraries(alloc_count PRIVATE objrecon::segment objrecon::io objreco
 target_compile_definitions(alloc_count PRIVATE OBJRECON_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 objrecon_add_bench(bench_input_limits SOURCES bench_input_limits.cpp LIBS objrecon::io)
 objrecon_add_bench(bench_fusion SOURCES bench_fusion.cpp LIBS objrecon::fusion objrecon::segment objrecon::io)
+objrecon_add_bench(bench_image_io SOURCES bench_image_io.cpp LIBS objrecon::io)

@@ -49,6 +49,7 @@ add_library(objrecon_io
   frame_source.cpp
   image_header.cpp
   image_io.cpp
+  png_codec.cpp
   input_limits.cpp
   intrinsics_io.cpp
   repeat_source.cpp

@@ -13,6 +13,7 @@
 #include "objrecon/io/atomic_file.hpp"
 #include "codecs.hpp"
 #include "image_header.hpp"
+#include "png_codec.hpp"
 #include "objrecon/io/frame_source.hpp"
 
 namespace objrecon::io {
@@ -77,10 +78,19 @@ void check_dims(const fs::path& path, std::uint64_t w, std::uint64_t h, const In
                  " (InputLimits::max_image_width/height, --max-image-size)");
 }
 
+/// A decoded image: cv::imdecode's layout (BGR for colour), or RGB when `rgb` (png_codec.hpp
+/// decoded it into `storage`, which then owns img's pixels).
+struct Decoded {
+  cv::Mat img;
+  bool rgb = false;
+  std::vector<std::uint8_t> storage;
+};
+
 /// Decodes an image file. The bytes are read by us so that a missing file, an unreadable file and
 /// a corrupt file give distinct messages (and OpenCV never prints). The file size and, for the
-/// formats image_header.hpp knows, the width and height are checked against `lim` first.
-cv::Mat decode(const fs::path& path, int flags, const InputLimits& lim) {
+/// formats image_header.hpp knows, the width and height are checked against `lim` first. PNGs of
+/// the kinds png_codec.hpp knows are decoded there (no OpenCV imgcodecs); all others by OpenCV.
+Decoded decode(const fs::path& path, int flags, const InputLimits& lim) {
   check_file_size(path, lim.max_image_bytes, "image file", "max_image_bytes");
   constexpr std::size_t kHead = 64 * 1024;  // holds the header of every format probed
   std::optional<detail::ImageDims> dims = detail::probe_image_dims(read_prefix(path, kHead));
@@ -92,11 +102,22 @@ cv::Mat decode(const fs::path& path, int flags, const InputLimits& lim) {
     if (dims) check_dims(path, dims->width, dims->height, lim);
   }
   check_png_chunks(path, bytes);
-  const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
-  const cv::Mat img = detail::imdecode(path, buf, flags);
-  if (img.empty()) fail(path, "cannot decode image (corrupt or unsupported format)");
-  check_dims(path, static_cast<std::uint64_t>(img.cols), static_cast<std::uint64_t>(img.rows), lim);
-  return img;
+  Decoded d;
+  if (flags == cv::IMREAD_COLOR || flags == cv::IMREAD_UNCHANGED) {
+    if (auto px = detail::decode_png_simple(bytes, flags == cv::IMREAD_COLOR)) {
+      const int type = CV_MAKETYPE(px->bit_depth == 16 ? CV_16U : CV_8U, px->channels);
+      d.storage = std::move(px->data);
+      d.img = cv::Mat(px->height, px->width, type, d.storage.data());
+      d.rgb = px->channels == 3;
+    }
+  }
+  if (d.img.empty()) {
+    const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+    d.img = detail::imdecode(path, buf, flags);
+  }
+  if (d.img.empty()) fail(path, "cannot decode image (corrupt or unsupported format)");
+  check_dims(path, static_cast<std::uint64_t>(d.img.cols), static_cast<std::uint64_t>(d.img.rows), lim);
+  return d;
 }
 
 template <typename T>
@@ -106,6 +127,12 @@ cv::Mat wrap(Image<T>& img, int type) {
 
 void encode_and_write(const fs::path& path, const cv::Mat& img, const std::vector<int>& params) {
   const std::vector<unsigned char> buf = detail::encode_png(path, img, params);
+  write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+
+/// A grey PNG by png_codec.hpp, zlib level 1 (fast; these are label images, mostly runs).
+void write_png_gray(const fs::path& path, const void* data, int width, int height, int bit_depth) {
+  const std::vector<unsigned char> buf = detail::encode_png_gray(data, width, height, bit_depth, 1);
   write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
@@ -127,11 +154,13 @@ LabelImage to_labels(const fs::path& path, const cv::Mat& m, bool allow8) {
 void load_image_codecs() { detail::load_codecs(); }
 
 ColorImage read_color(const fs::path& path, const InputLimits& limits) {
-  const cv::Mat m = decode(path, cv::IMREAD_COLOR, limits);
+  const Decoded d = decode(path, cv::IMREAD_COLOR, limits);
+  const cv::Mat& m = d.img;
   if (m.type() != CV_8UC3) fail(path, "expected an 8-bit colour image, got " + type_name(m));
   ColorImage out(m.cols, m.rows);
   cv::Mat dst = wrap(out, CV_8UC3);
-  cv::cvtColor(m, dst, cv::COLOR_BGR2RGB);  // one pass, into our buffer
+  if (d.rgb) m.copyTo(dst);
+  else cv::cvtColor(m, dst, cv::COLOR_BGR2RGB);  // one pass, into our buffer
   return out;
 }
 
@@ -140,7 +169,8 @@ DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted
   if (!(std::isfinite(scale) && scale > 0)) {
     throw std::invalid_argument("read_depth: depth scale must be finite and positive");
   }
-  const cv::Mat m = decode(path, cv::IMREAD_UNCHANGED, limits);
+  const Decoded d = decode(path, cv::IMREAD_UNCHANGED, limits);
+  const cv::Mat& m = d.img;
   const bool allow_float = accepted == DepthEncoding::Uint16OrFloat32;
   const std::string expected = allow_float ? "16-bit unsigned or 32-bit float" : "16-bit unsigned";
   if (m.channels() != 1)
@@ -163,28 +193,26 @@ DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted
 }
 
 LabelImage read_label_png(const fs::path& path, const InputLimits& limits) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits), true);
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits).img, true);
 }
 
 LabelImage read_label_png16(const fs::path& path, const InputLimits& limits) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits), false);
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits).img, false);
 }
 
 void write_label_png16(const fs::path& path, const LabelImage& labels) {
   if (labels.empty()) fail(path, "refusing to write an empty label image");
-  const cv::Mat m(labels.height, labels.width, CV_16UC1,
-                  const_cast<std::uint16_t*>(labels.data.data()));
-  encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  write_png_gray(path, labels.data.data(), labels.width, labels.height, 16);
 }
 
 void write_label_png8(const fs::path& path, const LabelImage& labels) {
   if (labels.empty()) fail(path, "refusing to write an empty label image");
-  cv::Mat m(labels.height, labels.width, CV_8UC1);
+  std::vector<std::uint8_t> m(labels.size());
   for (std::size_t k = 0; k < labels.size(); ++k) {
     if (labels.data[k] > 255) fail(path, "class id " + std::to_string(labels.data[k]) + " does not fit 8 bits");
-    m.data[k] = static_cast<std::uint8_t>(labels.data[k]);
+    m[k] = static_cast<std::uint8_t>(labels.data[k]);
   }
-  encode_and_write(path, m, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  write_png_gray(path, m.data(), labels.width, labels.height, 8);
 }
 
 void write_color_png(const fs::path& path, const ColorImage& image) {

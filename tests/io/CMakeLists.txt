@@ -30,3 +30,8 @@ if(TARGET objrecon)
                                           ${PROJECT_SOURCE_DIR}/../shared/data ${CMAKE_CURRENT_BINARY_DIR}/startup_libs)
   set_tests_properties(cli_startup_libs PROPERTIES SKIP_REGULAR_EXPRESSION "objrecon-skip:" TIMEOUT 300)
 endif()
+# The zlib-only PNG codec (src/io/png_codec.hpp) against OpenCV's imgcodecs.
+find_package(ZLIB REQUIRED)
+objrecon_add_test(test_io_png_codec SOURCES test_png_codec.cpp
+                  LIBS objrecon::io objrecon_io_opencv objrecon_io_matio ZLIB::ZLIB)
+target_include_directories(test_io_png_codec PRIVATE ${PROJECT_SOURCE_DIR}/src/io)  # png_codec.hpp

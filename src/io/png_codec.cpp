@@ -1,0 +1,248 @@
+#include "png_codec.hpp"
+
+#include <zlib.h>
+
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace objrecon::io::detail {
+namespace {
+
+constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+std::uint32_t be32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+}
+
+bool is_letter(unsigned char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); }
+
+/// Ancillary chunks that libpng reads but cv::imdecode's result does not depend on.
+bool harmless_ancillary(const unsigned char* type) {
+  for (const char* t : {"tIME", "tEXt", "zTXt", "iTXt", "pHYs"})
+    if (std::memcmp(type, t, 4) == 0) return true;
+  return false;
+}
+
+bool chunk_crc_ok(const unsigned char* chunk, std::uint32_t len) {
+  const uLong crc = crc32(crc32(0L, Z_NULL, 0), chunk + 4, static_cast<uInt>(len) + 4);
+  return static_cast<std::uint32_t>(crc) == be32(chunk + 8 + len);
+}
+
+/// Reverses the PNG row filters (PNG spec 9.2-9.4) of `in` (height rows of 1 + rb bytes) into
+/// `out` (height rows of rb bytes); bpp = bytes per pixel. False on an unknown filter type.
+bool unfilter(const unsigned char* in, unsigned char* out, std::size_t rb, std::size_t height,
+              std::size_t bpp) {
+  const unsigned char* prev = nullptr;
+  for (std::size_t y = 0; y < height; ++y, in += rb + 1) {
+    const unsigned char* s = in + 1;
+    unsigned char* d = out + y * rb;
+    switch (in[0]) {
+      case 0:
+        std::memcpy(d, s, rb);
+        break;
+      case 1:  // Sub
+        for (std::size_t i = 0; i < bpp && i < rb; ++i) d[i] = s[i];
+        for (std::size_t i = bpp; i < rb; ++i) d[i] = static_cast<unsigned char>(s[i] + d[i - bpp]);
+        break;
+      case 2:  // Up
+        if (prev == nullptr) std::memcpy(d, s, rb);
+        else for (std::size_t i = 0; i < rb; ++i) d[i] = static_cast<unsigned char>(s[i] + prev[i]);
+        break;
+      case 3:  // Average
+        for (std::size_t i = 0; i < rb; ++i) {
+          const unsigned a = i >= bpp ? d[i - bpp] : 0u;
+          const unsigned b = prev != nullptr ? prev[i] : 0u;
+          d[i] = static_cast<unsigned char>(s[i] + ((a + b) >> 1));
+        }
+        break;
+      case 4:  // Paeth
+        for (std::size_t i = 0; i < rb; ++i) {
+          const int a = i >= bpp ? d[i - bpp] : 0;
+          const int b = prev != nullptr ? prev[i] : 0;
+          const int c = (i >= bpp && prev != nullptr) ? prev[i - bpp] : 0;
+          const int p = a + b - c;
+          const int pa = p > a ? p - a : a - p;
+          const int pb = p > b ? p - b : b - p;
+          const int pc = p > c ? p - c : c - p;
+          const int pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+          d[i] = static_cast<unsigned char>(s[i] + pred);
+        }
+        break;
+      default:
+        return false;
+    }
+    prev = d;
+  }
+  return true;
+}
+
+/// One zlib stream over the IDAT chunks, inflated straight into `out`.
+class Inflater {
+ public:
+  Inflater() {
+    z_.zalloc = Z_NULL;
+    z_.zfree = Z_NULL;
+    z_.opaque = Z_NULL;
+    ok_ = inflateInit(&z_) == Z_OK;
+  }
+  ~Inflater() {
+    if (ok_) inflateEnd(&z_);
+  }
+  Inflater(const Inflater&) = delete;
+  Inflater& operator=(const Inflater&) = delete;
+
+  void start(unsigned char* out, std::size_t n) {
+    z_.next_out = out;
+    z_.avail_out = static_cast<uInt>(n);
+  }
+  /// False once the stream is broken, or ends before `out` is full.
+  bool feed(const unsigned char* in, std::size_t n) {
+    if (!ok_ || done_) return ok_;
+    z_.next_in = const_cast<unsigned char*>(in);
+    z_.avail_in = static_cast<uInt>(n);
+    while (z_.avail_in > 0 && !done_) {
+      const int r = inflate(&z_, Z_NO_FLUSH);
+      if (r == Z_STREAM_END) {
+        done_ = true;  // data after the end is ignored, as libpng ignores it (a warning)
+      } else if (r != Z_OK) {
+        ok_ = false;  // corrupt, or more image data than the image holds (Z_BUF_ERROR)
+        return false;
+      }
+    }
+    return true;
+  }
+  [[nodiscard]] bool complete() const { return ok_ && done_ && z_.avail_out == 0; }
+
+ private:
+  z_stream z_{};
+  bool ok_ = false;
+  bool done_ = false;
+};
+
+}  // namespace
+
+std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  const std::size_t n = bytes.size();
+  if (n < 8 + 25 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
+  // IHDR first (PNG spec 11.2.2).
+  if (be32(b + 8) != 13 || std::memcmp(b + 12, "IHDR", 4) != 0 || !chunk_crc_ok(b + 8, 13))
+    return std::nullopt;
+  const unsigned char* h = b + 16;
+  const std::uint32_t width = be32(h), height = be32(h + 4);
+  const int depth = h[8], colour = h[9];
+  if (width == 0 || height == 0 || width > 0x7fffffffu || height > 0x7fffffffu) return std::nullopt;
+  if (h[10] != 0 || h[11] != 0 || h[12] != 0) return std::nullopt;  // deflate, filter 0, no interlace
+  int channels = 0;
+  if (!rgb && colour == 0 && (depth == 8 || depth == 16)) channels = 1;
+  else if (rgb && colour == 2 && depth == 8) channels = 3;
+  else return std::nullopt;
+  const std::size_t bpp = static_cast<std::size_t>(channels) * static_cast<std::size_t>(depth / 8);
+  const std::size_t rb = bpp * width;
+  const std::uint64_t raw_size = std::uint64_t{height} * (rb + 1);
+  if (raw_size > std::numeric_limits<uInt>::max() / 2) return std::nullopt;
+
+  // Not zero-filled: inflate writes every byte before it is read (complete() below).
+  const std::unique_ptr<unsigned char[]> raw(new unsigned char[static_cast<std::size_t>(raw_size)]);
+  Inflater inf;
+  inf.start(raw.get(), static_cast<std::size_t>(raw_size));
+  bool seen_idat = false, idat_done = false;
+  std::size_t pos = 33;
+  for (;;) {
+    if (n - pos < 12) return std::nullopt;  // truncated: no IEND
+    const unsigned char* c = b + pos;
+    const std::uint32_t len = be32(c);
+    if (len > 0x7fffffffu || len > n - pos - 12) return std::nullopt;
+    const unsigned char* type = c + 4;
+    if (!is_letter(type[0]) || !is_letter(type[1]) || !is_letter(type[2]) || !is_letter(type[3]))
+      return std::nullopt;
+    const bool idat = std::memcmp(type, "IDAT", 4) == 0;
+    if (idat) {
+      if (idat_done || !chunk_crc_ok(c, len) || !inf.feed(c + 8, len)) return std::nullopt;
+      seen_idat = true;
+    } else {
+      if (seen_idat) idat_done = true;
+      if (std::memcmp(type, "IEND", 4) == 0) {
+        if (!chunk_crc_ok(c, len)) return std::nullopt;
+        break;
+      }
+      if (!(type[0] & 0x20) || !harmless_ancillary(type)) return std::nullopt;  // critical or unknown
+    }
+    pos += 12 + len;
+  }
+  if (!seen_idat || !inf.complete()) return std::nullopt;
+
+  PngPixels px;
+  px.width = static_cast<int>(width);
+  px.height = static_cast<int>(height);
+  px.channels = channels;
+  px.bit_depth = depth;
+  px.data.resize(rb * height);
+  if (!unfilter(raw.get(), px.data.data(), rb, height, bpp)) return std::nullopt;
+  if (depth == 16) {  // big-endian samples -> the machine's order
+    const std::uint16_t probe = 1;
+    unsigned char first = 0;
+    std::memcpy(&first, &probe, 1);
+    if (first == 1)
+      for (std::size_t i = 0; i + 1 < px.data.size(); i += 2) std::swap(px.data[i], px.data[i + 1]);
+  }
+  return px;
+}
+
+std::vector<unsigned char> encode_png_gray(const void* data, int width, int height, int bit_depth,
+                                           int level) {
+  if (width <= 0 || height <= 0 || (bit_depth != 8 && bit_depth != 16) || level < 0 || level > 9)
+    throw std::invalid_argument("encode_png_gray: bad size, bit depth or level");
+  const std::size_t bps = static_cast<std::size_t>(bit_depth / 8);
+  const std::size_t rb = bps * static_cast<std::size_t>(width);
+  const std::size_t raw_size = (rb + 1) * static_cast<std::size_t>(height);
+  if (raw_size > std::numeric_limits<uLong>::max() / 2 || raw_size > 0x7fffffffu)
+    throw std::invalid_argument("encode_png_gray: image too large");
+  std::vector<unsigned char> raw(raw_size);
+  const auto* src = static_cast<const unsigned char*>(data);
+  for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
+    unsigned char* d = raw.data() + y * (rb + 1);
+    d[0] = 0;  // filter None
+    if (bps == 1) {
+      std::memcpy(d + 1, src + y * rb, rb);
+    } else {
+      const auto* s = static_cast<const std::uint16_t*>(data) + y * static_cast<std::size_t>(width);
+      for (std::size_t u = 0; u < static_cast<std::size_t>(width); ++u) {
+        d[1 + 2 * u] = static_cast<unsigned char>(s[u] >> 8);
+        d[2 + 2 * u] = static_cast<unsigned char>(s[u] & 0xff);
+      }
+    }
+  }
+  uLongf zlen = compressBound(static_cast<uLong>(raw_size));
+  std::vector<unsigned char> z(zlen);
+  if (compress2(z.data(), &zlen, raw.data(), static_cast<uLong>(raw_size), level) != Z_OK)
+    throw std::runtime_error("encode_png_gray: zlib failed");
+
+  std::vector<unsigned char> out(kSignature, kSignature + 8);
+  out.reserve(8 + 25 + 12 + zlen + 12);
+  auto put32 = [&](std::uint32_t x) {
+    for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<unsigned char>(x >> s));
+  };
+  auto chunk = [&](const char* type, const unsigned char* body, std::size_t len) {
+    put32(static_cast<std::uint32_t>(len));
+    const std::size_t at = out.size();
+    out.insert(out.end(), type, type + 4);
+    out.insert(out.end(), body, body + len);
+    put32(static_cast<std::uint32_t>(crc32(crc32(0L, Z_NULL, 0), out.data() + at, static_cast<uInt>(len + 4))));
+  };
+  unsigned char ihdr[13] = {};
+  for (int i = 0; i < 4; ++i) {
+    ihdr[i] = static_cast<unsigned char>(static_cast<std::uint32_t>(width) >> (24 - 8 * i));
+    ihdr[4 + i] = static_cast<unsigned char>(static_cast<std::uint32_t>(height) >> (24 - 8 * i));
+  }
+  ihdr[8] = static_cast<unsigned char>(bit_depth);  // colour type 0 (grey), deflate, filter 0, no interlace
+  chunk("IHDR", ihdr, 13);
+  chunk("IDAT", z.data(), zlen);
+  chunk("IEND", nullptr, 0);
+  return out;
+}
+
+}  // namespace objrecon::io::detail

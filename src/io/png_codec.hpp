@@ -1,0 +1,38 @@
+// Internal: a PNG decoder and encoder on zlib alone, for the kinds of PNG the frame readers and
+// the instance writer see every frame (8-bit grey, 8-bit RGB, 16-bit grey, not interlaced), so
+// that those never load OpenCV's imgcodecs module (codecs.hpp) and skip its extra copies. Every
+// other PNG, and every PNG this decoder cannot decode, goes to OpenCV, which also words the error.
+// Not installed.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+namespace objrecon::io::detail {
+
+/// Pixels of a decoded PNG: rows of width * channels samples, tightly packed; 16-bit samples in
+/// the machine's byte order (as cv::imdecode gives them); RGB in R, G, B order.
+struct PngPixels {
+  int width = 0;
+  int height = 0;
+  int channels = 0;   ///< 1 (grey) or 3 (RGB)
+  int bit_depth = 0;  ///< 8 or 16
+  std::vector<std::uint8_t> data;
+};
+
+/// Decodes `bytes` when they are a well-formed PNG of one of the kinds above whose ancillary
+/// chunks cannot change what cv::imdecode returns (only tIME, tEXt, zTXt, iTXt, pHYs); chunk
+/// CRCs and the zlib stream's Adler-32 are checked as libpng checks them. std::nullopt for any
+/// other file (another kind, a chunk it does not know, corrupt data): decode those with OpenCV.
+/// `rgb`: accept 8-bit RGB only (else 8- and 16-bit grey only).
+[[nodiscard]] std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb);
+
+/// Encodes a single-channel image as a PNG (filter None, zlib level `level`, 0-9). `bit_depth`
+/// is 8 (one byte per sample) or 16 (`data` holds uint16 in the machine's byte order).
+/// Throws std::invalid_argument for a bad size, depth or level.
+[[nodiscard]] std::vector<unsigned char> encode_png_gray(const void* data, int width, int height,
+                                                         int bit_depth, int level);
+
+}  // namespace objrecon::io::detail
