@@ -1,5 +1,6 @@
 #include "png_codec.hpp"
 
+#include <dlfcn.h>
 #include <zlib.h>
 
 #include <cstring>
@@ -31,6 +32,36 @@ bool chunk_crc_ok(const unsigned char* chunk, std::uint32_t len) {
   return static_cast<std::uint32_t>(crc) == be32(chunk + 8 + len);
 }
 
+/// Sub: d[i] = s[i] + d[i - bpp]. The running sums stay in registers (one per byte of a pixel),
+/// not re-read from the row just stored, which would wait on store forwarding every byte.
+void unfilter_sub(const unsigned char* s, unsigned char* d, std::size_t rb, std::size_t bpp) {
+  if (bpp == 3) {
+    unsigned char r = 0, g = 0, b = 0;
+    for (std::size_t i = 0; i + 2 < rb; i += 3) {
+      r = static_cast<unsigned char>(r + s[i]);
+      g = static_cast<unsigned char>(g + s[i + 1]);
+      b = static_cast<unsigned char>(b + s[i + 2]);
+      d[i] = r;
+      d[i + 1] = g;
+      d[i + 2] = b;
+    }
+  } else if (bpp == 2) {
+    unsigned char hi = 0, lo = 0;
+    for (std::size_t i = 0; i + 1 < rb; i += 2) {
+      hi = static_cast<unsigned char>(hi + s[i]);
+      lo = static_cast<unsigned char>(lo + s[i + 1]);
+      d[i] = hi;
+      d[i + 1] = lo;
+    }
+  } else if (bpp == 1) {
+    unsigned char a = 0;
+    for (std::size_t i = 0; i < rb; ++i) d[i] = a = static_cast<unsigned char>(a + s[i]);
+  } else {
+    for (std::size_t i = 0; i < bpp && i < rb; ++i) d[i] = s[i];
+    for (std::size_t i = bpp; i < rb; ++i) d[i] = static_cast<unsigned char>(s[i] + d[i - bpp]);
+  }
+}
+
 /// Reverses the PNG row filters (PNG spec 9.2-9.4) of `in` (height rows of 1 + rb bytes) into
 /// `out` (height rows of rb bytes); bpp = bytes per pixel. False on an unknown filter type.
 bool unfilter(const unsigned char* in, unsigned char* out, std::size_t rb, std::size_t height,
@@ -44,8 +75,7 @@ bool unfilter(const unsigned char* in, unsigned char* out, std::size_t rb, std::
         std::memcpy(d, s, rb);
         break;
       case 1:  // Sub
-        for (std::size_t i = 0; i < bpp && i < rb; ++i) d[i] = s[i];
-        for (std::size_t i = bpp; i < rb; ++i) d[i] = static_cast<unsigned char>(s[i] + d[i - bpp]);
+        unfilter_sub(s, d, rb, bpp);
         break;
       case 2:  // Up
         if (prev == nullptr) std::memcpy(d, s, rb);
@@ -122,9 +152,50 @@ class Inflater {
   bool done_ = false;
 };
 
+/// libdeflate's whole-buffer zlib decoder (2-3x zlib's inflate speed), from libdeflate.so.0 when
+/// it is installed (libtiff needs it, so wherever OpenCV's codecs are); its C API, declared here
+/// as libdeflate.h (1.x) declares it, since the package ships no header in the runtime package.
+class Libdeflate {
+ public:
+  using Alloc = void* (*)();
+  using Free = void (*)(void*);
+  using ZlibDecompress = int (*)(void*, const void*, std::size_t, void*, std::size_t, std::size_t*);
+
+  /// Resolved once per process; never unloaded.
+  static const Libdeflate& get() {
+    static const Libdeflate lib;
+    return lib;
+  }
+  [[nodiscard]] bool available() const { return decompress_ != nullptr; }
+  /// Inflates the zlib stream `in` into exactly `n` bytes of `out` (Adler-32 checked); false
+  /// on corrupt data or any other output size.
+  bool inflate_exact(const unsigned char* in, std::size_t in_n, unsigned char* out, std::size_t n) const {
+    void* d = alloc_();
+    if (d == nullptr) return false;
+    const int r = decompress_(d, in, in_n, out, n, nullptr);  // nullptr: exactly n bytes
+    free_(d);
+    return r == 0;  // LIBDEFLATE_SUCCESS
+  }
+
+ private:
+  Libdeflate() {
+    void* h = ::dlopen("libdeflate.so.0", RTLD_NOW | RTLD_LOCAL);
+    if (h == nullptr) return;
+    alloc_ = reinterpret_cast<Alloc>(::dlsym(h, "libdeflate_alloc_decompressor"));
+    free_ = reinterpret_cast<Free>(::dlsym(h, "libdeflate_free_decompressor"));
+    auto* z = reinterpret_cast<ZlibDecompress>(::dlsym(h, "libdeflate_zlib_decompress"));
+    if (alloc_ != nullptr && free_ != nullptr) decompress_ = z;
+  }
+  Alloc alloc_ = nullptr;
+  Free free_ = nullptr;
+  ZlibDecompress decompress_ = nullptr;
+};
+
 }  // namespace
 
-std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
+bool png_fast_inflate_available() { return Libdeflate::get().available(); }
+
+std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb, PngInflate how) {
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t n = bytes.size();
   if (n < 8 + 25 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
@@ -147,6 +218,10 @@ std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
 
   // Not zero-filled: inflate writes every byte before it is read (complete() below).
   const std::unique_ptr<unsigned char[]> raw(new unsigned char[static_cast<std::size_t>(raw_size)]);
+  const Libdeflate& fast = Libdeflate::get();
+  const bool use_fast = how == PngInflate::Fastest && fast.available();
+  std::vector<unsigned char> stream;  // the IDAT data in one piece, for libdeflate
+  if (use_fast) stream.reserve(n);
   Inflater inf;
   inf.start(raw.get(), static_cast<std::size_t>(raw_size));
   bool seen_idat = false, idat_done = false;
@@ -161,7 +236,9 @@ std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
       return std::nullopt;
     const bool idat = std::memcmp(type, "IDAT", 4) == 0;
     if (idat) {
-      if (idat_done || !chunk_crc_ok(c, len) || !inf.feed(c + 8, len)) return std::nullopt;
+      if (idat_done || !chunk_crc_ok(c, len)) return std::nullopt;
+      if (use_fast) stream.insert(stream.end(), c + 8, c + 8 + len);
+      else if (!inf.feed(c + 8, len)) return std::nullopt;
       seen_idat = true;
     } else {
       if (seen_idat) idat_done = true;
@@ -173,7 +250,10 @@ std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
     }
     pos += 12 + len;
   }
-  if (!seen_idat || !inf.complete()) return std::nullopt;
+  if (!seen_idat) return std::nullopt;
+  if (use_fast ? !fast.inflate_exact(stream.data(), stream.size(), raw.get(), static_cast<std::size_t>(raw_size))
+               : !inf.complete())
+    return std::nullopt;
 
   PngPixels px;
   px.width = static_cast<int>(width);
@@ -186,8 +266,15 @@ std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb) {
     const std::uint16_t probe = 1;
     unsigned char first = 0;
     std::memcpy(&first, &probe, 1);
-    if (first == 1)
-      for (std::size_t i = 0; i + 1 < px.data.size(); i += 2) std::swap(px.data[i], px.data[i + 1]);
+    if (first == 1) {
+      unsigned char* p = px.data.data();
+      for (std::size_t i = 0; i + 1 < px.data.size(); i += 2) {
+        std::uint16_t v = 0;
+        std::memcpy(&v, p + i, 2);
+        v = static_cast<std::uint16_t>((v << 8) | (v >> 8));
+        std::memcpy(p + i, &v, 2);
+      }
+    }
   }
   return px;
 }

@@ -1,4 +1,5 @@
-// Internal: a PNG decoder and encoder on zlib alone, for the kinds of PNG the frame readers and
+// Internal: a PNG decoder and encoder on zlib (inflating with libdeflate where it is installed),
+// for the kinds of PNG the frame readers and
 // the instance writer see every frame (8-bit grey, 8-bit RGB, 16-bit grey, not interlaced), so
 // that those never load OpenCV's imgcodecs module (codecs.hpp) and skip its extra copies. Every
 // other PNG, and every PNG this decoder cannot decode, goes to OpenCV, which also words the error.
@@ -27,7 +28,15 @@ struct PngPixels {
 /// CRCs and the zlib stream's Adler-32 are checked as libpng checks them. std::nullopt for any
 /// other file (another kind, a chunk it does not know, corrupt data): decode those with OpenCV.
 /// `rgb`: accept 8-bit RGB only (else 8- and 16-bit grey only).
-[[nodiscard]] std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb);
+enum class PngInflate {
+  Fastest,  ///< libdeflate when it can be loaded, else zlib
+  Zlib
+};
+[[nodiscard]] std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb,
+                                                         PngInflate how = PngInflate::Fastest);
+
+/// Whether PngInflate::Fastest finds libdeflate (libdeflate.so.0) on this machine.
+[[nodiscard]] bool png_fast_inflate_available();
 
 /// Encodes a single-channel image as a PNG (filter None, zlib level `level`, 0-9). `bit_depth`
 /// is 8 (one byte per sample) or 16 (`data` holds uint16 in the machine's byte order).

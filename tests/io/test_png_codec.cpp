@@ -27,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using detail::decode_png_simple;
 using detail::encode_png_gray;
+using detail::PngInflate;
 
 std::string file_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -43,7 +44,11 @@ cv::Mat cv_decode(const std::string& bytes, int flags) {
 /// Pixels of `px` equal those of OpenCV's decode `m` (BGR for colour).
 ::testing::AssertionResult same_pixels(const detail::PngPixels& px, cv::Mat m) {
   if (m.empty()) return ::testing::AssertionFailure() << "OpenCV could not decode it";
-  if (px.channels == 3) cv::cvtColor(m, m, cv::COLOR_BGR2RGB);
+  if (px.channels == 3) {  // into a new buffer: `m` shares the caller's pixels
+    cv::Mat rgb;
+    cv::cvtColor(m, rgb, cv::COLOR_BGR2RGB);
+    m = rgb;
+  }
   const int type = CV_MAKETYPE(px.bit_depth == 16 ? CV_16U : CV_8U, px.channels);
   if (m.rows != px.height || m.cols != px.width || m.type() != type)
     return ::testing::AssertionFailure() << "size or type differs";
@@ -82,6 +87,12 @@ cv::Mat test_image(int rows, int cols, int type, unsigned seed) {
   return m;
 }
 
+TEST(PngCodec, LibdeflateIsFoundWhereOpenCvCodecsAre) {
+  // libtiff, which OpenCV's imgcodecs loads, needs libdeflate.so.0; without it the decoder
+  // falls back to zlib (correct, but slower: this test says so).
+  EXPECT_TRUE(detail::png_fast_inflate_available()) << "libdeflate.so.0 not found: PNGs inflate with zlib";
+}
+
 TEST(PngCodec, EveryYcbvFrameDecodesAsOpenCvDecodesIt) {
   OBJRECON_REQUIRE_DATA("ycbv/0001/000001-color.png");
   int files = 0;
@@ -95,10 +106,12 @@ TEST(PngCodec, EveryYcbvFrameDecodesAsOpenCvDecodesIt) {
                         (name.size() > 10 && name.compare(name.size() - 10, 10, "-label.png") == 0);
       if (!colour && !grey) continue;
       const std::string bytes = file_bytes(e.path());
-      const auto px = decode_png_simple(bytes, colour);
-      ASSERT_TRUE(px.has_value()) << e.path();
-      EXPECT_TRUE(same_pixels(*px, cv_decode(bytes, colour ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED)))
-          << e.path();
+      const cv::Mat oracle = cv_decode(bytes, colour ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED);
+      for (const auto how : {PngInflate::Fastest, PngInflate::Zlib}) {
+        const auto px = decode_png_simple(bytes, colour, how);
+        ASSERT_TRUE(px.has_value()) << e.path();
+        EXPECT_TRUE(same_pixels(*px, oracle)) << e.path();
+      }
       ++files;
     }
   }
@@ -137,10 +150,12 @@ TEST(PngCodec, SyntheticPngsOfEveryFilterAndWidth) {
       for (const int level : {0, 1, 6, 9}) {
         const cv::Mat m = test_image(33, cols, type, static_cast<unsigned>(cols * 10 + level));
         const std::string png = cv_encode(m, level);
-        const auto px = decode_png_simple(png, type == CV_8UC3);
-        ASSERT_TRUE(px.has_value()) << "type " << type << " cols " << cols << " level " << level;
-        EXPECT_TRUE(same_pixels(*px, cv_decode(png, type == CV_8UC3 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED)))
-            << "type " << type << " cols " << cols << " level " << level;
+        for (const auto how : {PngInflate::Fastest, PngInflate::Zlib}) {
+          const auto px = decode_png_simple(png, type == CV_8UC3, how);
+          ASSERT_TRUE(px.has_value()) << "type " << type << " cols " << cols << " level " << level;
+          EXPECT_TRUE(same_pixels(*px, cv_decode(png, type == CV_8UC3 ? cv::IMREAD_COLOR : cv::IMREAD_UNCHANGED)))
+              << "type " << type << " cols " << cols << " level " << level;
+        }
       }
     }
   }
@@ -180,6 +195,30 @@ TEST(PngCodec, CorruptOrTruncatedFilesAreLeftToOpenCv) {
   std::string bad_crc = png;
   bad_crc[60] = static_cast<char>(bad_crc[60] ^ 0x10);  // inside the first IDAT
   EXPECT_FALSE(decode_png_simple(bad_crc, true));
+  EXPECT_FALSE(decode_png_simple(bad_crc, true, PngInflate::Zlib));
+  // Bad deflate data under a valid CRC, and a stream with a row too few or too many.
+  auto recompressed = [&](std::size_t raw_bytes, bool garble) {
+    std::vector<unsigned char> raw(raw_bytes, 0);  // rows of filter 0, zero pixels
+    uLongf zn = compressBound(static_cast<uLong>(raw.size()));
+    std::vector<unsigned char> z(zn);
+    EXPECT_EQ(compress2(z.data(), &zn, raw.data(), static_cast<uLong>(raw.size()), 6), Z_OK);
+    z.resize(zn);
+    if (garble) z[2] = 0xff;
+    std::string c = "0000IDAT" + to_string(z);
+    const auto len = static_cast<std::uint32_t>(z.size());
+    for (int i = 0; i < 4; ++i) c[static_cast<std::size_t>(i)] = static_cast<char>(len >> (24 - 8 * i));
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(c.data() + 4),
+                            static_cast<uInt>(c.size() - 4));
+    for (int s = 24; s >= 0; s -= 8) c.push_back(static_cast<char>(crc >> s));
+    return png.substr(0, 33) + c + png.substr(png.size() - 12);  // IHDR (40x40 RGB), IDAT, IEND
+  };
+  const std::size_t rows = 40 * (1 + 40 * 3);
+  for (const auto how : {PngInflate::Fastest, PngInflate::Zlib}) {
+    EXPECT_TRUE(decode_png_simple(recompressed(rows, false), true, how));
+    EXPECT_FALSE(decode_png_simple(recompressed(rows, true), true, how));
+    EXPECT_FALSE(decode_png_simple(recompressed(rows - 121, false), true, how));
+    EXPECT_FALSE(decode_png_simple(recompressed(rows + 121, false), true, how));
+  }
   EXPECT_FALSE(decode_png_simple(png.substr(0, png.size() - 12), true));  // no IEND
   EXPECT_FALSE(decode_png_simple(png.substr(0, png.size() / 2), true));
   EXPECT_FALSE(decode_png_simple(png.substr(0, 20), true));
