@@ -288,25 +288,41 @@ std::vector<unsigned char> encode_png_gray(const void* data, int width, int heig
   const std::size_t raw_size = (rb + 1) * static_cast<std::size_t>(height);
   if (raw_size > std::numeric_limits<uLong>::max() / 2 || raw_size > 0x7fffffffu)
     throw std::invalid_argument("encode_png_gray: image too large");
+  // Filter Sub on every row: runs of one label become runs of zero bytes, which zlib's
+  // run-length strategy (distance-1 matches only, no hash chains) compresses fast and small.
   std::vector<unsigned char> raw(raw_size);
   const auto* src = static_cast<const unsigned char*>(data);
+  std::vector<unsigned char> row(rb);
   for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
     unsigned char* d = raw.data() + y * (rb + 1);
-    d[0] = 0;  // filter None
+    d[0] = 1;  // filter Sub
     if (bps == 1) {
-      std::memcpy(d + 1, src + y * rb, rb);
+      std::memcpy(row.data(), src + y * rb, rb);
     } else {
       const auto* s = static_cast<const std::uint16_t*>(data) + y * static_cast<std::size_t>(width);
       for (std::size_t u = 0; u < static_cast<std::size_t>(width); ++u) {
-        d[1 + 2 * u] = static_cast<unsigned char>(s[u] >> 8);
-        d[2 + 2 * u] = static_cast<unsigned char>(s[u] & 0xff);
+        row[2 * u] = static_cast<unsigned char>(s[u] >> 8);
+        row[2 * u + 1] = static_cast<unsigned char>(s[u] & 0xff);
       }
     }
+    for (std::size_t i = 0; i < bps && i < rb; ++i) d[1 + i] = row[i];
+    for (std::size_t i = bps; i < rb; ++i) d[1 + i] = static_cast<unsigned char>(row[i] - row[i - bps]);
   }
   uLongf zlen = compressBound(static_cast<uLong>(raw_size));
   std::vector<unsigned char> z(zlen);
-  if (compress2(z.data(), &zlen, raw.data(), static_cast<uLong>(raw_size), level) != Z_OK)
-    throw std::runtime_error("encode_png_gray: zlib failed");
+  {
+    z_stream zs{};
+    if (deflateInit2(&zs, level, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK)
+      throw std::runtime_error("encode_png_gray: zlib failed");
+    zs.next_in = raw.data();
+    zs.avail_in = static_cast<uInt>(raw_size);
+    zs.next_out = z.data();
+    zs.avail_out = static_cast<uInt>(zlen);
+    const int r = deflate(&zs, Z_FINISH);
+    zlen = zs.total_out;
+    deflateEnd(&zs);
+    if (r != Z_STREAM_END) throw std::runtime_error("encode_png_gray: zlib failed");
+  }
 
   std::vector<unsigned char> out(kSignature, kSignature + 8);
   out.reserve(8 + 25 + 12 + zlen + 12);

@@ -38,7 +38,8 @@ enum class PngInflate {
 /// Whether PngInflate::Fastest finds libdeflate (libdeflate.so.0) on this machine.
 [[nodiscard]] bool png_fast_inflate_available();
 
-/// Encodes a single-channel image as a PNG (filter None, zlib level `level`, 0-9). `bit_depth`
+/// Encodes a single-channel image as a PNG (filter Sub, zlib level `level`, 0-9, run-length
+/// strategy: made for label images). `bit_depth`
 /// is 8 (one byte per sample) or 16 (`data` holds uint16 in the machine's byte order).
 /// Throws std::invalid_argument for a bad size, depth or level.
 [[nodiscard]] std::vector<unsigned char> encode_png_gray(const void* data, int width, int height,

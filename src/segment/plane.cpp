@@ -56,17 +56,26 @@ bool inlier(const PlaneF& pl, const Sample& s, float cos_tol) {
 }
 
 // The number of samples that are inliers of `pl` (inlier() on the arrays; the same float
-// operations in the same order as Eigen's dot products: x0*y0 + (x1*y1 + x2*y2)).
-std::size_t score_plane(const PlaneF& pl, const detail::PlaneSoA& s, float cos_tol) {
+// operations in the same order as Eigen's dot products: x0*y0 + (x1*y1 + x2*y2)), or any
+// number <= `beat` once the samples left cannot lift the count above `beat` (the caller keeps
+// only a plane that scores more than the best so far, so the result is the same).
+std::size_t score_plane(const PlaneF& pl, const detail::PlaneSoA& s, float cos_tol, std::size_t beat) {
   const float a = pl.n.x(), b = pl.n.y(), c = pl.n.z(), d = pl.d;
   const float *x = s.x.data(), *y = s.y.data(), *z = s.z.data();
   const float *nx = s.nx.data(), *ny = s.ny.data(), *nz = s.nz.data(), *tol = s.tol.data();
   const std::size_t n = s.x.size();
-  std::uint32_t score = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    const float e = (a * x[j] + (b * y[j] + c * z[j])) + d;
-    const float k = a * nx[j] + (b * ny[j] + c * nz[j]);
-    score += static_cast<std::uint32_t>((std::abs(e) <= tol[j]) & (std::abs(k) >= cos_tol));
+  constexpr std::size_t kBlock = 128;  // samples between the checks; the inner loop vectorises
+  std::size_t score = 0;
+  for (std::size_t j0 = 0; j0 < n; j0 += kBlock) {
+    if (score + (n - j0) <= beat) return score;
+    const std::size_t j1 = std::min(n, j0 + kBlock);
+    std::uint32_t part = 0;
+    for (std::size_t j = j0; j < j1; ++j) {
+      const float e = (a * x[j] + (b * y[j] + c * z[j])) + d;
+      const float k = a * nx[j] + (b * ny[j] + c * nz[j]);
+      part += static_cast<std::uint32_t>((std::abs(e) <= tol[j]) & (std::abs(k) >= cos_tol));
+    }
+    score += part;
   }
   return score;
 }
@@ -253,7 +262,7 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
     PlaneF h{n, -n.dot(a.x)};
     if (h.d < 0.0f) h = {-h.n, -h.d};
     if (std::abs(h.n.dot(b.n)) < cos_tol || std::abs(h.n.dot(d.n)) < cos_tol) continue;
-    const std::size_t score = score_plane(h, soa, cos_tol);
+    const std::size_t score = score_plane(h, soa, cos_tol, best_score);
     if (score > best_score) {
       best_score = score;
       best = h;
