@@ -1,5 +1,6 @@
 #include "objrecon/core/reconstruct.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -60,6 +61,7 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   // Final masks; the earlier instance keeps overlapping pixels. An instance that loses no pixel
   // and has its tight box is used as given; the others are copied and trimmed.
   std::vector<const Instance*> owned;
+  std::vector<std::size_t> owned_px;  // pixels of each, the cost estimate for scheduling below
   owned.reserve(instances.size());
   std::vector<Instance> copies(instances.size());  // Sized once: the pointers into it stay valid.
   std::size_t ncopies = 0;
@@ -96,8 +98,15 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
         if (m->mask.data[i]) out.instances.data[i] = id;
       }
     owned.push_back(m);
+    owned_px.push_back(area);
   }
   out.objects.resize(owned.size());
+  // Largest first, so that the threads finish together (each object's result has its own slot,
+  // so the order changes nothing else).
+  std::vector<std::size_t> order(owned.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return owned_px[a] > owned_px[b]; });
   std::vector<VjtrResult> vj(owned.size());
 
   auto t0 = Clock::now();
@@ -114,13 +123,15 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
       throw std::runtime_error("reconstruct: the depth estimator returned " + std::to_string(est.size()) +
                                " estimates for " + std::to_string(owned.size()) + " instances");
   }
-  parallel_for(owned.size(), params.threads, [&](std::size_t i) {
+  parallel_for(owned.size(), params.threads, [&](std::size_t k) {
+    const std::size_t i = order[k];
     vj[i] = vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
   });
   out.vjtr_ms = ms_since(t0);
 
   t0 = Clock::now();
-  parallel_for(owned.size(), params.threads, [&](std::size_t i) {
+  parallel_for(owned.size(), params.threads, [&](std::size_t k) {
+    const std::size_t i = order[k];
     ObjectReconstruction& o = out.objects[i];
     const Instance& inst = *owned[i];
     o.id = static_cast<std::uint16_t>(i + 1);

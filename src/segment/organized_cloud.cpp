@@ -87,13 +87,15 @@ void detail::make_organized_cloud_into(const Frame& frame, const CloudParams& p,
   c.height = (H + s - 1) / s;
   const int cw = c.width, ch = c.height;
   const std::size_t n = static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch);
-  c.points.assign(n, Eigen::Vector3f::Zero());
-  c.normals.assign(n, Eigen::Vector3f::Zero());
-  c.colors.assign(n, Eigen::Vector3f::Zero());
+  // Sized only: each pass below writes every cell (zero where it has nothing), so the buffers
+  // reused from the previous frame need no clearing first.
+  c.points.resize(n);
+  c.normals.resize(n);
+  c.colors.resize(n);
   std::vector<float>& inv = scratch.inv;  // Inverse depth (disparity-like), 0 = none.
   std::vector<float>& inv_s = scratch.inv_s;
-  inv.assign(n, 0.0f);
-  inv_s.assign(n, 0.0f);
+  inv.resize(n);
+  inv_s.resize(n);
   std::vector<Eigen::Vector3f>& sp = scratch.sp;  // Smoothed points (where inv_s != 0).
   sp.resize(n);
   const float jump = p.depth_jump_at_1m;  // |1/za - 1/zb| <= jump  <=>  depth_continuous().
@@ -122,7 +124,11 @@ void detail::make_organized_cloud_into(const Frame& frame, const CloudParams& p,
         const Block blk = full2 ? sample_block<2, 2>(d, col, static_cast<std::size_t>(W), 2, 2, jump)
                                 : sample_block<0, 0>(d, col, static_cast<std::size_t>(W), u1 - u0, v1 - v0, jump);
         c.colors[i] = blk.rgb;
-        if (blk.z == 0.0f) continue;
+        if (blk.z == 0.0f) {
+          inv[i] = 0.0f;
+          c.points[i] = Eigen::Vector3f::Zero();
+          continue;
+        }
         inv[i] = 1.0f / blk.z;
         c.points[i] = (r0 + ucen[static_cast<std::size_t>(U)] * ru + vcen[static_cast<std::size_t>(V)] * rv) * blk.z;
       }
@@ -153,7 +159,10 @@ void detail::make_organized_cloud_into(const Frame& frame, const CloudParams& p,
       const float* r0p = V > 0 ? r1p - cw : nullptr;
       const float* r2p = V + 1 < ch ? r1p + cw : nullptr;
       for (int U = 0; U < cw; ++U) {
-        if (r1p[U] == 0.0f) continue;
+        if (r1p[U] == 0.0f) {
+          inv_s[static_cast<std::size_t>(V) * cw + U] = 0.0f;
+          continue;
+        }
         if (U == 0 || U + 1 == cw || !r0p || !r2p) {
           smooth_cell(U, V, r0p, r1p, r2p, std::max(0, U - 1), std::min(cw - 1, U + 1));
           continue;
@@ -177,6 +186,7 @@ void detail::make_organized_cloud_into(const Frame& frame, const CloudParams& p,
     for (int V = b; V < e; ++V) {
       for (int U = 0; U < cw; ++U) {
         const std::size_t i = static_cast<std::size_t>(V) * cw + U;
+        c.normals[i] = Eigen::Vector3f::Zero();
         const float w = inv_s[i];
         if (w == 0.0f) continue;
         auto ok = [&](bool inside, std::size_t k) {
