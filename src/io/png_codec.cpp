@@ -27,10 +27,6 @@ bool harmless_ancillary(const unsigned char* type) {
   return false;
 }
 
-bool chunk_crc_ok(const unsigned char* chunk, std::uint32_t len) {
-  const uLong crc = crc32(crc32(0L, Z_NULL, 0), chunk + 4, static_cast<uInt>(len) + 4);
-  return static_cast<std::uint32_t>(crc) == be32(chunk + 8 + len);
-}
 
 /// Sub: d[i] = s[i] + d[i - bpp]. The running sums stay in registers (one per byte of a pixel),
 /// not re-read from the row just stored, which would wait on store forwarding every byte.
@@ -160,6 +156,7 @@ class Libdeflate {
   using Alloc = void* (*)();
   using Free = void (*)(void*);
   using ZlibDecompress = int (*)(void*, const void*, std::size_t, void*, std::size_t, std::size_t*);
+  using Crc32 = std::uint32_t (*)(std::uint32_t, const void*, std::size_t);
 
   /// Resolved once per process; never unloaded.
   static const Libdeflate& get() {
@@ -167,6 +164,11 @@ class Libdeflate {
     return lib;
   }
   [[nodiscard]] bool available() const { return decompress_ != nullptr; }
+  /// CRC-32 of PNG chunks (ISO 3309, as zlib's crc32); libdeflate's is several times faster.
+  [[nodiscard]] std::uint32_t crc32_of(const unsigned char* p, std::size_t n) const {
+    if (crc32_ != nullptr) return crc32_(0, p, n);
+    return static_cast<std::uint32_t>(::crc32(::crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
+  }
   /// Inflates the zlib stream `in` into exactly `n` bytes of `out` (Adler-32 checked); false
   /// on corrupt data or any other output size.
   bool inflate_exact(const unsigned char* in, std::size_t in_n, unsigned char* out, std::size_t n) const {
@@ -185,11 +187,17 @@ class Libdeflate {
     free_ = reinterpret_cast<Free>(::dlsym(h, "libdeflate_free_decompressor"));
     auto* z = reinterpret_cast<ZlibDecompress>(::dlsym(h, "libdeflate_zlib_decompress"));
     if (alloc_ != nullptr && free_ != nullptr) decompress_ = z;
+    crc32_ = reinterpret_cast<Crc32>(::dlsym(h, "libdeflate_crc32"));
   }
   Alloc alloc_ = nullptr;
   Free free_ = nullptr;
   ZlibDecompress decompress_ = nullptr;
+  Crc32 crc32_ = nullptr;
 };
+
+bool chunk_crc_ok(const unsigned char* chunk, std::uint32_t len) {
+  return Libdeflate::get().crc32_of(chunk + 4, std::size_t{len} + 4) == be32(chunk + 8 + len);
+}
 
 }  // namespace
 
