@@ -222,13 +222,18 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
   sub.clear();
   eval.reserve(ncand / stride + 1);
   sub.reserve(ncand / 9 + c.width);
-  std::size_t k = 0;
+  std::size_t left = 0;  // usable cells until the next scoring sample (k % stride == 0 without a division)
   for (int v = 0; v < c.height; ++v) {
+    const bool row3 = v % 3 == 0;
     for (int u = 0; u < c.width; ++u) {
       const std::size_t i = c.index(u, v);
       if (!usable(i)) continue;
-      if (k++ % stride == 0) eval.push_back(sample(i));
-      if (u % 3 == 0 && v % 3 == 0) sub.push_back(sample(i));
+      if (left == 0) {
+        eval.push_back(sample(i));
+        left = stride;
+      }
+      --left;
+      if (row3 && u % 3 == 0) sub.push_back(sample(i));
     }
   }
   const auto cos_tol = static_cast<float>(std::cos(p.normal_tol_deg * M_PI / 180.0));
