@@ -1,5 +1,7 @@
-// Image files <-> core images (OpenCV imgcodecs underneath, loaded on first use: codecs.hpp). Every failure throws IoError naming
-// the file and the problem; every writer is atomic (see atomic_file.hpp).
+// Image files <-> core images. 8-bit grey and RGB and 16-bit grey PNGs (the YCB-Video frames) and
+// the label writers use objrecon's own PNG codec (png_codec.hpp: zlib, libdeflate when installed);
+// every other file goes through OpenCV imgcodecs, loaded on first use (codecs.hpp). Every failure
+// throws IoError naming the file and the problem; every writer is atomic (see atomic_file.hpp).
 #pragma once
 
 #include <filesystem>
@@ -19,8 +21,9 @@ enum class DepthEncoding {
 // limits.max_image_width / max_image_height, from the file's header before decoding where the
 // format is PNG, JPEG, BMP, TIFF or PNM/PFM (input_limits.hpp).
 
-/// Loads the image codecs now; otherwise the first read or write loads them (~0.1-1 s: OpenCV's
-/// imgcodecs and the libraries behind it). Live sources call it before their clock starts, so
+/// Loads the image codecs now; otherwise the first read or write that needs them (not the PNGs
+/// of png_codec.hpp) loads them (~0.1-1 s: OpenCV's imgcodecs and the libraries behind it).
+/// Live sources call it before their clock starts, so
 /// that the first frame is not late. Throws IoError when the codecs module cannot be loaded.
 void load_image_codecs();
 
