@@ -28,17 +28,17 @@ void parallel_for(std::size_t n, int threads, Fn fn) {
   std::vector<std::thread> pool;
   std::exception_ptr error;
   std::atomic<bool> failed{false};
-  for (std::size_t k = 0; k < t; ++k) {
-    pool.emplace_back([&] {
-      for (std::size_t i = next++; i < n && !failed; i = next++) {
-        try {
-          fn(i);
-        } catch (...) {
-          if (!failed.exchange(true)) error = std::current_exception();
-        }
+  auto work = [&] {
+    for (std::size_t i = next++; i < n && !failed; i = next++) {
+      try {
+        fn(i);
+      } catch (...) {
+        if (!failed.exchange(true)) error = std::current_exception();
       }
-    });
-  }
+    }
+  };
+  for (std::size_t k = 1; k < t; ++k) pool.emplace_back(work);
+  work();  // the calling thread is one of the t
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
 }
