@@ -148,9 +148,10 @@ class Inflater {
   bool done_ = false;
 };
 
-/// libdeflate's whole-buffer zlib decoder (2-3x zlib's inflate speed), from libdeflate.so.0 when
-/// it is installed (libtiff needs it, so wherever OpenCV's codecs are); its C API, declared here
-/// as libdeflate.h (1.x) declares it, since the package ships no header in the runtime package.
+/// libdeflate's whole-buffer zlib decoder (2-3x zlib's inflate speed) and CRC-32, from
+/// libdeflate.so.0 when it is installed (libtiff needs it, so it is wherever OpenCV's codecs are).
+/// The runtime package ships no header, so the few functions of its 1.x C API are resolved by
+/// name with the signatures of libdeflate.h.
 class Libdeflate {
  public:
   using Alloc = void* (*)();
