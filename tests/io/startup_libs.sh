@@ -2,8 +2,9 @@
 # The libraries the objrecon tool loads at start-up (the loader's list, as ldd prints it) leave out
 # what only some commands use: OpenCV's image codecs (GDAL and the rest behind them), OSMesa (LLVM),
 # GLFW and libmatio (HDF5, curl, TLS), which objrecon opens on first use (src/io/codecs.cpp,
-# src/viz/gl_libraries.cpp, src/io/matio_library.cpp). Then a run on YCB-Video (PNGs and a
-# meta.mat) and a headless render still work.
+# src/viz/gl_libraries.cpp, src/io/matio_library.cpp). Then a run on YCB-Video (its PNGs decoded
+# by src/io/png_codec.cpp, its meta.mat by libmatio) and a headless render (which writes its
+# picture through the codecs module) still work.
 #   startup_libs.sh OBJRECON DATA_DIR TMP
 set -uo pipefail
 bin=$1 data=$2 tmp=$3
@@ -18,7 +19,7 @@ done
 if [ "$n" -gt 60 ]; then echo "FAIL: $n libraries at start-up (more than 60)"; fail=1; fi
 if [ -d "$data/ycbv/0001" ]; then
   "$bin" run --input "$data/ycbv/0001" --max-frames 1 --threads 1 --out "$tmp/run" >/dev/null 2>&1 ||
-    { echo "FAIL: run on 0001 (reads PNGs through the codecs module, meta.mat through libmatio)"; fail=1; }
+    { echo "FAIL: run on 0001 (PNGs, meta.mat through libmatio)"; fail=1; }
   "$bin" render --input "$data/ycbv/0001" --recon "$tmp/run" --size 320x120 --out "$tmp/r.png" >/dev/null 2>&1 ||
     { echo "FAIL: render (OSMesa opened on first use)"; fail=1; }
   [ -s "$tmp/r.png" ] || { echo "FAIL: render wrote no picture"; fail=1; }
