@@ -7,6 +7,43 @@
 
 namespace objrecon::segment::detail {
 
+namespace {
+
+// Whether the top of component l is hidden: in at most hidden_free_fraction of its image
+// columns does the first valid cell above its topmost cell (within hidden_reach cells) lie
+// farther away, beyond a depth jump. A post under a desk or a panel behind a chair ends where
+// something nearer covers it, or goes on (the same depth); an object ends against what is behind it.
+bool top_hidden(const OrganizedCloud& c, const GridLabels& labels, int l, const std::vector<std::size_t>& cells,
+                const GeometricParams& p, std::vector<int>& top_row) {
+  const auto w = static_cast<std::size_t>(c.width);
+  std::size_t u0 = w, u1 = 0;
+  for (const std::size_t i : cells) {
+    u0 = std::min(u0, i % w);
+    u1 = std::max(u1, i % w);
+  }
+  top_row.assign(u1 - u0 + 1, c.height);
+  for (const std::size_t i : cells) {
+    int& t = top_row[i % w - u0];
+    t = std::min(t, static_cast<int>(i / w));
+  }
+  std::size_t columns = 0, free = 0;
+  for (std::size_t u = u0; u <= u1; ++u) {
+    const int v = top_row[u - u0];
+    if (v >= c.height) continue;
+    ++columns;
+    const float z = c.points[c.index(static_cast<int>(u), v)].z();
+    for (int r = 1; r <= p.hidden_reach && v - r >= 0; ++r) {
+      const std::size_t j = c.index(static_cast<int>(u), v - r);
+      if (!c.valid(j) || labels.id[j] == l) continue;
+      free += c.points[j].z() > z && !depth_continuous(z, c.points[j].z(), p.cloud.depth_jump_at_1m);
+      break;
+    }
+  }
+  return columns > 0 && static_cast<double>(free) <= p.hidden_free_fraction * static_cast<double>(columns);
+}
+
+}  // namespace
+
 void furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p, const GridLabels& labels,
                const std::vector<std::size_t>& support, const std::vector<char>& check, Workspace& ws) {
   const auto nl = static_cast<std::size_t>(labels.count);
@@ -42,6 +79,11 @@ void furniture(const OrganizedCloud& c, const Table& table, const GeometricParam
     std::vector<float>& hs = ws.hs;
     hs = h;
     const float top = quantile(hs, 0.98);
+    // No higher than its support: the support's own front edge, or a sliver of it.
+    if (top < p.min_top) {
+      out[l] = 1;
+      continue;
+    }
     // Larger than any object to pick up: a backrest, a cabinet, a panel.
     if (area > p.max_area) {
       out[l] = 1;
@@ -89,6 +131,19 @@ void furniture(const OrganizedCloud& c, const Table& table, const GeometricParam
         held += fj.hull_depth(fj.to_plane(c.points[cells[l][m]].cast<double>())) > -p.span_margin;
       }
       out[l] = 2 * held >= n_top;
+    }
+    if (out[l]) continue;
+    // Under a higher support (its hull holds most of the cells) with its top hidden: a leg or
+    // panel cut off by an occluder or by the support's edge.
+    const bool floor_level = s.supports[k].height - s.supports[0].height < p.hidden_floor_band;
+    for (std::size_t j = k + 1; floor_level && j < s.supports.size() && !out[l]; ++j) {
+      const double rise = s.supports[j].height - s.supports[k].height;
+      if (rise < p.supports.min_support_gap) continue;
+      const PlaneFit& fj = table.fit_of(j);
+      std::size_t held = 0;
+      for (const std::size_t i : cells[l]) held += fj.hull_depth(fj.to_plane(c.points[i].cast<double>())) > -p.hull_margin;
+      if (2 * held < cells[l].size()) continue;
+      out[l] = top_hidden(c, labels, static_cast<int>(l), cells[l], p, ws.top_row);
     }
     if (out[l]) continue;
     // Large planar segment: a board, a panel, an edge strip.

@@ -48,6 +48,10 @@ void GeometricParams::validate() const {
   if (!(span_margin >= 0.0)) bad("span_margin must be >= 0");
   if (!(sparse_min_length > 0.0 && sparse_fill >= 0.0)) bad("sparse_min_length must be > 0, sparse_fill >= 0");
   if (!(strip_width >= 0.0)) bad("strip_width must be >= 0");
+  if (!(min_top >= 0.0)) bad("min_top must be >= 0");
+  if (!(hidden_floor_band >= 0.0)) bad("hidden_floor_band must be >= 0");
+  if (hidden_reach < 1 || hidden_reach > 16) bad("hidden_reach must be in 1..16");
+  if (!(hidden_free_fraction >= 0.0 && hidden_free_fraction <= 1.0)) bad("hidden_free_fraction must be in [0, 1]");
   if (!(thin_min_height > 0.0)) bad("thin_min_height must be > 0");
   if (!(thin_ratio > 1.0)) bad("thin_ratio must be > 1");
   if (!(max_area > 0.0)) bad("max_area must be > 0");

@@ -130,6 +130,7 @@ struct Workspace {
   std::vector<std::uint8_t> hsame, uniform, reached;
   std::vector<int> int_stack;
   std::vector<std::vector<std::size_t>> cells;  ///< Per component: its cells.
+  std::vector<int> top_row;                     ///< Per image column: a component's topmost row.
   std::vector<float> h, a, b, hs;               ///< Per component: heights, footprint coordinates.
   std::vector<double> zsum, nz, min_px;
   std::vector<BBox> cell_box;
