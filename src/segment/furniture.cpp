@@ -154,7 +154,9 @@ void furniture(const OrganizedCloud& c, const Table& table, const GeometricParam
     }
     cov /= static_cast<double>(cells[l].size());
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    const double rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+    // Off-plane spread less the depth noise expected at the component's depth (variances add).
+    const double noise = p.planar_rms_quad * mean.z() * mean.z();
+    const double rms = std::sqrt(std::max(0.0, es.eigenvalues()(0) - noise * noise));
     const double extent = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(2)));
     const double middle = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)));
     if (rms < p.planar_rms && (area > p.planar_area || extent > p.planar_length)) out[l] = 1;

@@ -48,7 +48,7 @@ void GeometricParams::validate() const {
   if (!(span_margin >= 0.0)) bad("span_margin must be >= 0");
   if (!(sparse_min_length > 0.0 && sparse_fill >= 0.0)) bad("sparse_min_length must be > 0, sparse_fill >= 0");
   if (!(strip_width >= 0.0)) bad("strip_width must be >= 0");
-  if (!(min_top >= 0.0)) bad("min_top must be >= 0");
+  if (!std::isfinite(min_top)) bad("min_top must be finite");
   if (!(hidden_floor_band >= 0.0)) bad("hidden_floor_band must be >= 0");
   if (hidden_reach < 1 || hidden_reach > 16) bad("hidden_reach must be in 1..16");
   if (!(hidden_free_fraction >= 0.0 && hidden_free_fraction <= 1.0)) bad("hidden_free_fraction must be in [0, 1]");
@@ -57,6 +57,7 @@ void GeometricParams::validate() const {
   if (!(max_area > 0.0)) bad("max_area must be > 0");
   if (!(bar_min_lift >= 0.0 && bar_max_height >= 0.0 && bar_max_width >= 0.0 && bar_min_length >= 0.0)) bad("bar_* must be >= 0");
   if (!(planar_rms >= 0.0)) bad("planar_rms must be >= 0");
+  if (!(planar_rms_quad >= 0.0)) bad("planar_rms_quad must be >= 0");
   if (!(planar_area > 0.0)) bad("planar_area must be > 0");
   if (!(planar_length > 0.0)) bad("planar_length must be > 0");
   if (threads < 1) bad("threads must be >= 1");

@@ -155,7 +155,9 @@ TEST(Supports, ObjectHidingTheBackOfItsSupportStandsOnIt) {
 }
 
 TEST(Supports, SizeThresholdIsAFixedAreaBeyondMinPixelsDepth) {
-  GeometricParams p;  // 300 px at any depth by default
+  GeometricParams p;
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 150.0);  // the default: 75 px, held at 150
+  p.min_pixels_far = 300;                          // 300 px at any depth
   EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 300.0);
   p.min_pixels_far = 100;  // 300 px up to 1.5 m, then a fixed area, at least 100 px
   EXPECT_DOUBLE_EQ(p.min_pixels_at(0.8), 300.0);
@@ -170,6 +172,37 @@ TEST(Supports, SizeThresholdIsAFixedAreaBeyondMinPixelsDepth) {
   EXPECT_THROW(GeometricSegmenter{p}, std::invalid_argument);
 }
 
+TEST(Supports, LegUnderTheTableWithItsTopHiddenIsFurniture) {
+  // A leg under the table's front edge, from the floor up to the table, and a board floating in
+  // front of it (a chair back) that hides the leg from 0.27 m above the floor up to the table.
+  // The visible piece stands on the floor and is neither thin, a bar, nor tall enough to reach
+  // the table; but the table's hull holds it and above its top is the nearer board: furniture.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{-0.05, -0.36, fz}, {0.0, -0.31, 0.0}, {90, 90, 90}},     // 1: the leg
+      {{-0.2, -0.62, -0.22}, {0.2, -0.58, 0.13}, {140, 40, 60}},  // 2: the board in front
+  };
+  GeometricParams p;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+  p.hidden_floor_band = 0.0;  // the rule off: the leg piece is an object
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+  // Without the board the leg reaches the table, and the span test takes it.
+  s.boxes.pop_back();
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+}
+
+TEST(Supports, StripBelowTheTableTopIsItsEdge) {
+  // A 25 cm strip hanging from the table's front edge (3.5 cm high): measured from the floor it
+  // floats, so it is measured from the table (hidden-support rule), and its top is not above it.
+  SynthScene s = room();
+  s.boxes = {{{-0.12, -0.42, -0.035}, {0.13, -0.40, 0.0}, {90, 90, 90}}};
+  GeometricParams p;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+  p.min_top = -0.02;  // the rule off
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+}
+
 TEST(Supports, ParamsAreValidated) {
   SupportParams p;
   EXPECT_NO_THROW(p.validate());
@@ -178,6 +211,13 @@ TEST(Supports, ParamsAreValidated) {
   GeometricParams g;
   g.thin_ratio = 0.5;
   EXPECT_THROW(GeometricSegmenter{g}, std::invalid_argument);
+  for (auto bad : {+[](GeometricParams& q) { q.hidden_reach = 0; }, +[](GeometricParams& q) { q.hidden_free_fraction = 1.5; },
+                   +[](GeometricParams& q) { q.hidden_floor_band = -0.1; }, +[](GeometricParams& q) { q.planar_rms_quad = -1e-3; },
+                   +[](GeometricParams& q) { q.min_top = std::nan(""); }}) {
+    GeometricParams q;
+    bad(q);
+    EXPECT_THROW(GeometricSegmenter{q}, std::invalid_argument);
+  }
 }
 
 }  // namespace

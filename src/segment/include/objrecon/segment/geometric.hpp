@@ -91,11 +91,11 @@ struct GeometricParams {
   std::size_t min_pixels = 300;  ///< Smaller components are dropped (full-resolution pixels).
   /// Beyond min_pixels_depth (metres) the pixel threshold falls as 1/z^2, i.e. it becomes a fixed
   /// visible area (min_pixels pixels at that depth), but never below min_pixels_far pixels: an
-  /// object 3 m away covers a quarter of the pixels it covers at 1.5 m. Off by default
-  /// (min_pixels_far = min_pixels): with 100 it finds more of the far objects of the office
-  /// rooms but also keeps clutter 3-4 m away in the TUM frame (README, issue 12).
+  /// object 3 m away covers a quarter of the pixels it covers at 1.5 m. With 150 (the default) it
+  /// finds most of the far objects of the office rooms; lower, it keeps clutter 3-4 m away in
+  /// the TUM frame (README, issue 12). min_pixels_far = min_pixels: a fixed pixel count.
   double min_pixels_depth = 1.5;
-  std::size_t min_pixels_far = 300;
+  std::size_t min_pixels_far = 150;
   /// The pixel threshold for a component at mean depth z (metres), see min_pixels_depth.
   [[nodiscard]] double min_pixels_at(double z) const;
 
@@ -125,11 +125,16 @@ struct GeometricParams {
   /// (planar) its cells lie on one plane within planar_rms (metres, RMS) and it covers more than
   /// planar_area (m^2) or is longer than planar_length (metres): a board, a panel, a desk edge.
   double planar_rms = 0.005;
+  /// The depth noise at mean depth z, planar_rms_quad * z^2 (metres), is taken out of that RMS
+  /// (in quadrature) first: a structured-light sensor has sigma_z = sigma_disparity z^2 / (f b),
+  /// 0.0017 z^2 per pixel for Kinect v1 / Xtion, half that for the mean of a 2 x 2 cell
+  /// (1/metres). 0: the raw RMS.
+  double planar_rms_quad = 0.00085;
   double planar_area = 0.06;
   double planar_length = 0.35;
   /// (edge) its top (98 % quantile) is less than min_top (metres) over its support: the
   /// support's own front edge, or a sliver below it;
-  double min_top = 0.015;
+  double min_top = 0.015;  // finite; negative: off
   /// (hidden top) most of its cells lie under a higher support's hull (hull_margin) and in at
   /// most hidden_free_fraction of its image columns the first valid cell above it (within
   /// hidden_reach grid cells) is farther away beyond a depth jump: a desk leg, a shelf or desk
