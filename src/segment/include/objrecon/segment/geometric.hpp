@@ -133,15 +133,15 @@ struct GeometricParams {
   double planar_area = 0.06;
   double planar_length = 0.35;
   /// (edge) its top (98 % quantile) is less than min_top (metres) over its support: the
-  /// support's own front edge, or a sliver below it;
-  double min_top = 0.015;  // finite; negative: off
-  /// (hidden top) most of its cells lie under a higher support's hull (hull_margin) and in at
-  /// most hidden_free_fraction of its image columns the first valid cell above it (within
-  /// hidden_reach grid cells) is farther away beyond a depth jump: a desk leg, a shelf or desk
-  /// panel, a chair column, cut off by the chair or the desk in front (image rows: the camera
-  /// is assumed roughly upright);
-  /// Only for components on the floor: a support less than hidden_floor_band (metres) above
-  /// the lowest one (objects on a shelf board stand under the board above, their tops hidden by it).
+  /// support's own front edge, or a sliver below it (finite; negative: off);
+  double min_top = 0.015;
+  /// (hidden top) it stands on the floor (a support less than hidden_floor_band metres above the
+  /// lowest: objects on a shelf board stand under the board above, their tops hidden by it), most
+  /// of its cells lie under a higher support's hull (hull_margin), and in at most
+  /// hidden_free_fraction of its image columns is the first valid cell above its top (within
+  /// hidden_reach grid cells) farther away beyond a depth jump: a desk leg, a shelf or desk panel,
+  /// a chair column, cut off by the chair or the desk in front (image rows: the camera is
+  /// assumed roughly upright);
   int hidden_reach = 2;
   double hidden_free_fraction = 0.5;
   double hidden_floor_band = 0.10;
