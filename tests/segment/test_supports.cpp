@@ -203,6 +203,21 @@ TEST(Supports, StripBelowTheTableTopIsItsEdge) {
   EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
 }
 
+TEST(Supports, NoisyBoardIsPlanarOnceTheDepthNoiseIsTakenOut) {
+  // A board (0.3 m wide, 2 cm thick, 0.25 m high) standing at the back of the table, under
+  // strong depth noise (4 mm at 1 m per pixel, 2 mm for the mean of a 2 x 2 cell): its raw
+  // off-plane RMS is above planar_rms, so it passes as an object; less the expected noise
+  // (in quadrature) it is a planar board, and is left out.
+  SynthScene s = room();
+  s.noise_at_1m = 0.004;
+  s.boxes = {{{-0.15, 0.2, 0.0}, {0.15, 0.22, 0.25}, {200, 160, 60}}};
+  GeometricParams p;
+  p.planar_rms_quad = 0.0;
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+  p.planar_rms_quad = 0.002;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+}
+
 TEST(Supports, ParamsAreValidated) {
   SupportParams p;
   EXPECT_NO_THROW(p.validate());
