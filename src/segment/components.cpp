@@ -164,7 +164,8 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   compact(labels, ws.map);
 }
 
-void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, GridLabels& labels, Workspace& ws) {
+void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, bool support_holes, GridLabels& labels,
+                Workspace& ws) {
   const int w = c.width, h = c.height;
   struct Box {
     int u0, v0, u1, v1;
@@ -270,11 +271,11 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
       boxes[static_cast<std::size_t>(l)].cells += o.cells;
       boxes[mi].cells = 0;
     }
-    // Holes: unlabelled, non-plane cells (also without depth) that l encloses.
+    // Holes: unlabelled cells (also without depth) that l encloses; support cells too if support_holes.
     for (int v = b.v0; v <= b.v1; ++v) {
       for (int u = b.u0; u <= b.u1; ++u) {
         const std::size_t i = c.index(u, v);
-        if (inside(u, v) && labels.id[i] < 0 && cls[i] != CellClass::Plane) labels.id[i] = l;
+        if (inside(u, v) && labels.id[i] < 0 && (support_holes || cls[i] != CellClass::Plane)) labels.id[i] = l;
       }
     }
   }

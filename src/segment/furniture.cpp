@@ -114,8 +114,13 @@ void furniture(const OrganizedCloud& c, const Table& table, const GeometricParam
     }
     // A low bar held above its support (on castors): the spoke of a chair base.
     const float base = quantile(hs, 0.02);
-    const bool on_floor = k == 0 && s.supports.size() > 1;  // the lowest of several supports
+    const bool on_floor = s.supports.size() > 1 && s.supports[k].height - s.supports[0].height < p.floor_tol;
     if ((base > p.bar_min_lift || on_floor) && top < p.bar_max_height && narrow < p.bar_max_width && length > p.bar_min_length) {
+      out[l] = 1;
+      continue;
+    }
+    // A low, wide piece on the floor: a chair's star base (hub and spokes), or part of it.
+    if (on_floor && top < p.star_max_height && length > p.star_min_length) {
       out[l] = 1;
       continue;
     }

@@ -218,6 +218,64 @@ TEST(Supports, NoisyBoardIsPlanarOnceTheDepthNoiseIsTakenOut) {
   EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
 }
 
+TEST(Supports, LowPieceOnTheFloorLongerThanStarMinLengthIsAStarBase) {
+  // Two low boxes on the floor (6 cm high, 12 cm deep): one 0.36 m long, as wide as a chair's
+  // hub with two spokes, and one 0.2 m long, an object. Neither is a bar (too deep), sparse
+  // (solid) or planar (top and front face). Only the long one is longer than star_min_length.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{-0.4, -0.85, fz}, {-0.04, -0.73, fz + 0.06}, {90, 90, 90}},  // 1: the star base
+      {{0.15, -0.85, fz}, {0.35, -0.73, fz + 0.06}, {200, 60, 50}},  // 2: the object
+  };
+  GeometricParams p;
+  double min_iou = 0.0;
+  EXPECT_EQ(found_boxes(s, &min_iou, p), (std::vector<int>{2}));
+  EXPECT_GT(min_iou, 0.8);
+  p.star_min_length = 0.5;  // the long box is short enough now
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1, 2}));
+  p.star_min_length = 0.3;
+  p.star_max_height = 0.05;  // lower than the boxes' tops: the rule takes neither
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1, 2}));
+}
+
+TEST(Supports, TrayFloorSeenOverItsRimIsPartOfTheTray) {
+  // An open tray on the floor, seen from above: four walls (3 cm thick, 6 cm high) round a 1 cm
+  // base plate. The plate's top is support-level (plane cells), enclosed in the image by the
+  // walls; without the rule the mask is the walls only.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.eye = {0.11, -1.5, 1.2};
+  s.target = {0.11, -0.79, fz};
+  const Rgb8 c{60, 160, 70};
+  s.boxes = {
+      {{0.0, -0.9, fz}, {0.22, -0.68, fz + 0.01}, c},  // 1: the base plate
+      {{0.0, -0.9, fz}, {0.22, -0.87, fz + 0.06}, c},  // 2: near wall
+      {{0.0, -0.71, fz}, {0.22, -0.68, fz + 0.06}, c},  // 3: far wall
+      {{0.0, -0.9, fz}, {0.03, -0.68, fz + 0.06}, c},  // 4: left wall
+      {{0.19, -0.9, fz}, {0.22, -0.68, fz + 0.06}, c},  // 5: right wall
+  };
+  std::vector<int> ids;
+  const Frame f = render(s, &ids);
+  std::size_t plate = 0;
+  for (int& x : ids) {
+    plate += x == 1;
+    x = x >= 1 ? 1 : -1;  // the tray: all five boxes
+  }
+  ASSERT_GT(plate, 300u);  // the plate is seen over the near wall
+  auto tray_iou = [&](const GeometricParams& p) {
+    double best = 0.0;
+    for (const auto& in : GeometricSegmenter(p).segment(f)) best = std::max(best, objrecon::testing::iou(in.mask, ids, 1));
+    return best;
+  };
+  GeometricParams p;
+  const double with = tray_iou(p);
+  p.fill_support_holes = false;
+  const double without = tray_iou(p);
+  EXPECT_GT(with, 0.8);
+  EXPECT_GT(with, without + 0.1);
+}
+
 TEST(Supports, ParamsAreValidated) {
   SupportParams p;
   EXPECT_NO_THROW(p.validate());
@@ -228,7 +286,8 @@ TEST(Supports, ParamsAreValidated) {
   EXPECT_THROW(GeometricSegmenter{g}, std::invalid_argument);
   for (auto bad : {+[](GeometricParams& q) { q.hidden_reach = 0; }, +[](GeometricParams& q) { q.hidden_free_fraction = 1.5; },
                    +[](GeometricParams& q) { q.hidden_floor_band = -0.1; }, +[](GeometricParams& q) { q.planar_rms_quad = -1e-3; },
-                   +[](GeometricParams& q) { q.min_top = std::nan(""); }}) {
+                   +[](GeometricParams& q) { q.min_top = std::nan(""); }, +[](GeometricParams& q) { q.floor_tol = -0.01; },
+                   +[](GeometricParams& q) { q.star_min_length = 0.0; }, +[](GeometricParams& q) { q.star_max_height = -0.1; }}) {
     GeometricParams q;
     bad(q);
     EXPECT_THROW(GeometricSegmenter{q}, std::invalid_argument);

@@ -108,14 +108,22 @@ struct GeometricParams {
   /// its widest horizontal extent: a chair or table leg;
   double thin_min_height = 0.25;
   double thin_ratio = 6.0;
-  /// (a bar) held more than bar_min_lift above its support (or on the floor, the lowest of
-  /// several supports), lower than bar_max_height, narrower
+  /// The floor, for the bar and star tests: with several supports, the lowest one and any patch
+  /// less than floor_tol (metres) above it (one floor seen in pieces round the furniture).
+  double floor_tol = 0.02;
+  /// (a bar) held more than bar_min_lift above its support (or on the floor), lower than
+  /// bar_max_height, narrower
   /// than bar_max_width and longer than bar_min_length (metres, principal axes of its
   /// footprint): the spoke of a chair base on its castors;
   double bar_min_lift = 0.025;
   double bar_max_height = 0.15;
   double bar_max_width = 0.08;
   double bar_min_length = 0.12;
+  /// (a star) on the floor, lower than star_max_height and longer than star_min_length (metres,
+  /// first principal axis of its footprint): a chair's star base, its hub with two or more
+  /// spokes (bent, so not a bar). A low floor object must be shorter than star_min_length.
+  double star_max_height = 0.20;
+  double star_min_length = 0.30;
   /// (large) its visible surface exceeds max_area (m^2): a backrest, a cabinet side;
   double max_area = 0.12;
   /// (sparse) longer than sparse_min_length (metres) across its footprint, with less surface
@@ -148,6 +156,10 @@ struct GeometricParams {
   /// (a strip) narrower than strip_width (metres, second principal axis) and longer than
   /// planar_length, planar or not: the front edge of a desk top or a shelf board.
   double strip_width = 0.06;
+
+  /// Support cells that a kept component encloses in the image are its own: the floor of a bin
+  /// or a bowl seen over its rim (false: only unlabelled non-support cells are filled).
+  bool fill_support_holes = true;
 
   int threads = 1;  ///< Worker threads (>= 1).
 
