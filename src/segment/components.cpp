@@ -164,8 +164,8 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
   compact(labels, ws.map);
 }
 
-void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, bool support_holes, GridLabels& labels,
-                Workspace& ws) {
+void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, double support_hole_min_area,
+                double cell_angle, GridLabels& labels, Workspace& ws) {
   const int w = c.width, h = c.height;
   struct Box {
     int u0, v0, u1, v1;
@@ -271,11 +271,45 @@ void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, floa
       boxes[static_cast<std::size_t>(l)].cells += o.cells;
       boxes[mi].cells = 0;
     }
-    // Holes: unlabelled cells (also without depth) that l encloses; support cells too if support_holes.
+    // Holes: unlabelled, non-plane cells (also without depth) that l encloses.
     for (int v = b.v0; v <= b.v1; ++v) {
       for (int u = b.u0; u <= b.u1; ++u) {
         const std::size_t i = c.index(u, v);
-        if (inside(u, v) && labels.id[i] < 0 && (support_holes || cls[i] != CellClass::Plane)) labels.id[i] = l;
+        if (inside(u, v) && labels.id[i] < 0 && cls[i] != CellClass::Plane) labels.id[i] = l;
+      }
+    }
+    // Enclosed patches of support cells of at least support_hole_min_area (image-plane area at
+    // their depth, m^2): a container's floor seen over its rim, not the gap in a handle.
+    if (!std::isfinite(support_hole_min_area)) continue;
+    std::vector<std::size_t>& patch = ws.out_cells;  // reused: the cells of one patch
+    for (int v0 = b.v0; v0 <= b.v1; ++v0) {
+      for (int u0 = b.u0; u0 <= b.u1; ++u0) {
+        auto open = [&](int u, int v) {
+          return u >= b.u0 && v >= b.v0 && u <= b.u1 && v <= b.v1 && inside(u, v) && labels.id[c.index(u, v)] < 0 &&
+                 cls[c.index(u, v)] == CellClass::Plane;
+        };
+        if (!open(u0, v0)) continue;
+        patch.clear();
+        double area = 0.0;
+        auto take = [&](int u, int v) {
+          reached[static_cast<std::size_t>(v - b.v0) * bw + (u - b.u0)] = 2;  // visited
+          patch.push_back(c.index(u, v));
+          stack.push_back(v * w + u);
+        };
+        take(u0, v0);
+        while (!stack.empty()) {
+          const int k = stack.back();
+          stack.pop_back();
+          const int u = k % w, v = k / w;
+          const double side = static_cast<double>(c.points[c.index(u, v)].z()) * cell_angle;
+          area += side * side;
+          const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+          for (int d = 0; d < 4; ++d) {
+            if (open(u + du[d], v + dv[d])) take(u + du[d], v + dv[d]);
+          }
+        }
+        if (area < support_hole_min_area) continue;
+        for (const std::size_t i : patch) labels.id[i] = l;
       }
     }
   }

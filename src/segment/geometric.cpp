@@ -56,6 +56,7 @@ void GeometricParams::validate() const {
   if (!(thin_ratio > 1.0)) bad("thin_ratio must be > 1");
   if (!(max_area > 0.0)) bad("max_area must be > 0");
   if (!(floor_tol >= 0.0)) bad("floor_tol must be >= 0");
+  if (!(support_hole_min_area >= 0.0)) bad("support_hole_min_area must be >= 0 (infinite: off)");
   if (!(star_max_height >= 0.0 && star_min_length > 0.0)) bad("star_max_height must be >= 0, star_min_length > 0");
   if (!(bar_min_lift >= 0.0 && bar_max_height >= 0.0 && bar_max_width >= 0.0 && bar_min_length >= 0.0)) bad("bar_* must be >= 0");
   if (!(planar_rms >= 0.0)) bad("planar_rms must be >= 0");
@@ -194,7 +195,7 @@ void GeometricSegmenter::run(const Frame& frame, detail::Workspace& ws) const {
   detail::filter_components(c, table, p, ws.labels, ws);
   detail::merge_occluded(c, ws.cls, table, p, ws.labels, ws);
   detail::claim_invalid(c, ws.cls, ws.colour, p, ws.labels, ws);
-  detail::fill_holes(c, ws.cls, p.cloud.depth_jump_at_1m, p.fill_support_holes, ws.labels, ws);
+  detail::fill_holes(c, ws.cls, p.cloud.depth_jump_at_1m, p.support_hole_min_area, cell_angle, ws.labels, ws);
 }
 
 void GeometricSegmenter::segment_into(const Frame& frame, SegmenterWorkspace* workspace, std::vector<Instance>& out) const {

@@ -156,11 +156,12 @@ void merge_occluded(const OrganizedCloud& c, const std::vector<CellClass>& cls, 
 /// (`colour`, per cell) is closest.
 void claim_invalid(const OrganizedCloud& c, const std::vector<CellClass>& cls, const std::vector<Eigen::Vector3f>& colour,
                    const GeometricParams& p, GridLabels& labels, Workspace& ws);
-/// Gives each component the non-plane (with support_holes: also the support), unlabelled cells it
-/// encloses, and the components it encloses that are nowhere in front of it (by more than the
-/// depth jump `jump`).
-void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, bool support_holes, GridLabels& labels,
-                Workspace& ws);
+/// Gives each component the non-plane, unlabelled cells it encloses, the connected patches of
+/// support cells it encloses whose image-plane area (cell side z * cell_angle) is at least
+/// support_hole_min_area (m^2; infinite: none), and the components it encloses that are nowhere
+/// in front of it (by more than the depth jump `jump`).
+void fill_holes(const OrganizedCloud& c, const std::vector<CellClass>& cls, float jump, double support_hole_min_area,
+                double cell_angle, GridLabels& labels, Workspace& ws);
 /// Full-resolution masks: interior pixels copy their cell, border pixels pick the neighbouring
 /// component of closest depth (or none). Sorted by decreasing score, into `out` (its masks and
 /// those of earlier frames, kept in ws, are reused).

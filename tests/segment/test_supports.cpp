@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "objrecon/segment/geometric.hpp"
 #include "objrecon/segment/supports.hpp"
@@ -270,7 +271,7 @@ TEST(Supports, TrayFloorSeenOverItsRimIsPartOfTheTray) {
   };
   GeometricParams p;
   const double with = tray_iou(p);
-  p.fill_support_holes = false;
+  p.support_hole_min_area = std::numeric_limits<double>::infinity();  // the rule off
   const double without = tray_iou(p);
   EXPECT_GT(with, 0.8);
   EXPECT_GT(with, without + 0.1);
@@ -287,7 +288,8 @@ TEST(Supports, ParamsAreValidated) {
   for (auto bad : {+[](GeometricParams& q) { q.hidden_reach = 0; }, +[](GeometricParams& q) { q.hidden_free_fraction = 1.5; },
                    +[](GeometricParams& q) { q.hidden_floor_band = -0.1; }, +[](GeometricParams& q) { q.planar_rms_quad = -1e-3; },
                    +[](GeometricParams& q) { q.min_top = std::nan(""); }, +[](GeometricParams& q) { q.floor_tol = -0.01; },
-                   +[](GeometricParams& q) { q.star_min_length = 0.0; }, +[](GeometricParams& q) { q.star_max_height = -0.1; }}) {
+                   +[](GeometricParams& q) { q.star_min_length = 0.0; }, +[](GeometricParams& q) { q.star_max_height = -0.1; },
+                   +[](GeometricParams& q) { q.support_hole_min_area = std::nan(""); }}) {
     GeometricParams q;
     bad(q);
     EXPECT_THROW(GeometricSegmenter{q}, std::invalid_argument);

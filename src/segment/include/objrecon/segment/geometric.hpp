@@ -157,9 +157,10 @@ struct GeometricParams {
   /// planar_length, planar or not: the front edge of a desk top or a shelf board.
   double strip_width = 0.06;
 
-  /// Support cells that a kept component encloses in the image are its own: the floor of a bin
-  /// or a bowl seen over its rim (false: only unlabelled non-support cells are filled).
-  bool fill_support_holes = true;
+  /// A patch of support cells that a kept component encloses in the image is its own when its
+  /// image-plane area at its depth is at least support_hole_min_area (m^2): the floor of a bin or
+  /// a tray seen over its rim, not the gap in a mug's handle (infinite: never).
+  double support_hole_min_area = 0.002;
 
   int threads = 1;  ///< Worker threads (>= 1).
 
