@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "objrecon/segment/geometric.hpp"
 #include "objrecon/segment/supports.hpp"
@@ -155,7 +156,9 @@ TEST(Supports, ObjectHidingTheBackOfItsSupportStandsOnIt) {
 }
 
 TEST(Supports, SizeThresholdIsAFixedAreaBeyondMinPixelsDepth) {
-  GeometricParams p;  // 300 px at any depth by default
+  GeometricParams p;
+  EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 150.0);  // the default: 75 px, held at 150
+  p.min_pixels_far = 300;                          // 300 px at any depth
   EXPECT_DOUBLE_EQ(p.min_pixels_at(3.0), 300.0);
   p.min_pixels_far = 100;  // 300 px up to 1.5 m, then a fixed area, at least 100 px
   EXPECT_DOUBLE_EQ(p.min_pixels_at(0.8), 300.0);
@@ -170,6 +173,110 @@ TEST(Supports, SizeThresholdIsAFixedAreaBeyondMinPixelsDepth) {
   EXPECT_THROW(GeometricSegmenter{p}, std::invalid_argument);
 }
 
+TEST(Supports, LegUnderTheTableWithItsTopHiddenIsFurniture) {
+  // A leg under the table's front edge, from the floor up to the table, and a board floating in
+  // front of it (a chair back) that hides the leg from 0.27 m above the floor up to the table.
+  // The visible piece stands on the floor and is neither thin, a bar, nor tall enough to reach
+  // the table; but the table's hull holds it and above its top is the nearer board: furniture.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{-0.05, -0.36, fz}, {0.0, -0.31, 0.0}, {90, 90, 90}},     // 1: the leg
+      {{-0.2, -0.62, -0.22}, {0.2, -0.58, 0.13}, {140, 40, 60}},  // 2: the board in front
+  };
+  GeometricParams p;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+  p.hidden_floor_band = 0.0;  // the rule off: the leg piece is an object
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+  // Without the board the leg reaches the table, and the span test takes it.
+  s.boxes.pop_back();
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+}
+
+TEST(Supports, StripBelowTheTableTopIsItsEdge) {
+  // A 25 cm strip hanging from the table's front edge (3.5 cm high): measured from the floor it
+  // floats, so it is measured from the table (hidden-support rule), and its top is not above it.
+  SynthScene s = room();
+  s.boxes = {{{-0.12, -0.42, -0.035}, {0.13, -0.40, 0.0}, {90, 90, 90}}};
+  GeometricParams p;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+  p.min_top = -0.02;  // the rule off
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+}
+
+TEST(Supports, NoisyBoardIsPlanarOnceTheDepthNoiseIsTakenOut) {
+  // A board (0.3 m wide, 2 cm thick, 0.25 m high) standing at the back of the table, under
+  // strong depth noise (4 mm at 1 m per pixel, 2 mm for the mean of a 2 x 2 cell): its raw
+  // off-plane RMS is above planar_rms, so it passes as an object; less the expected noise
+  // (in quadrature) it is a planar board, and is left out.
+  SynthScene s = room();
+  s.noise_at_1m = 0.004;
+  s.boxes = {{{-0.15, 0.2, 0.0}, {0.15, 0.22, 0.25}, {200, 160, 60}}};
+  GeometricParams p;
+  p.planar_rms_quad = 0.0;
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1}));
+  p.planar_rms_quad = 0.002;
+  EXPECT_TRUE(found_boxes(s, nullptr, p).empty());
+}
+
+TEST(Supports, LowPieceOnTheFloorLongerThanStarMinLengthIsAStarBase) {
+  // Two low boxes on the floor (6 cm high, 12 cm deep): one 0.36 m long, as wide as a chair's
+  // hub with two spokes, and one 0.2 m long, an object. Neither is a bar (too deep), sparse
+  // (solid) or planar (top and front face). Only the long one is longer than star_min_length.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{-0.4, -0.85, fz}, {-0.04, -0.73, fz + 0.06}, {90, 90, 90}},  // 1: the star base
+      {{0.15, -0.85, fz}, {0.35, -0.73, fz + 0.06}, {200, 60, 50}},  // 2: the object
+  };
+  GeometricParams p;
+  double min_iou = 0.0;
+  EXPECT_EQ(found_boxes(s, &min_iou, p), (std::vector<int>{2}));
+  EXPECT_GT(min_iou, 0.8);
+  p.star_min_length = 0.5;  // the long box is short enough now
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1, 2}));
+  p.star_min_length = 0.3;
+  p.star_max_height = 0.05;  // lower than the boxes' tops: the rule takes neither
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1, 2}));
+}
+
+TEST(Supports, TrayFloorSeenOverItsRimIsPartOfTheTray) {
+  // An open tray on the floor, seen from above: four walls (3 cm thick, 6 cm high) round a 1 cm
+  // base plate. The plate's top is support-level (plane cells), enclosed in the image by the
+  // walls; without the rule the mask is the walls only.
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.eye = {0.11, -1.5, 1.2};
+  s.target = {0.11, -0.79, fz};
+  const Rgb8 c{60, 160, 70};
+  s.boxes = {
+      {{0.0, -0.9, fz}, {0.22, -0.68, fz + 0.01}, c},  // 1: the base plate
+      {{0.0, -0.9, fz}, {0.22, -0.87, fz + 0.06}, c},  // 2: near wall
+      {{0.0, -0.71, fz}, {0.22, -0.68, fz + 0.06}, c},  // 3: far wall
+      {{0.0, -0.9, fz}, {0.03, -0.68, fz + 0.06}, c},  // 4: left wall
+      {{0.19, -0.9, fz}, {0.22, -0.68, fz + 0.06}, c},  // 5: right wall
+  };
+  std::vector<int> ids;
+  const Frame f = render(s, &ids);
+  std::size_t plate = 0;
+  for (int& x : ids) {
+    plate += x == 1;
+    x = x >= 1 ? 1 : -1;  // the tray: all five boxes
+  }
+  ASSERT_GT(plate, 300u);  // the plate is seen over the near wall
+  auto tray_iou = [&](const GeometricParams& p) {
+    double best = 0.0;
+    for (const auto& in : GeometricSegmenter(p).segment(f)) best = std::max(best, objrecon::testing::iou(in.mask, ids, 1));
+    return best;
+  };
+  GeometricParams p;
+  const double with = tray_iou(p);
+  p.support_hole_min_area = std::numeric_limits<double>::infinity();  // the rule off
+  const double without = tray_iou(p);
+  EXPECT_GT(with, 0.8);
+  EXPECT_GT(with, without + 0.1);
+}
+
 TEST(Supports, ParamsAreValidated) {
   SupportParams p;
   EXPECT_NO_THROW(p.validate());
@@ -178,6 +285,15 @@ TEST(Supports, ParamsAreValidated) {
   GeometricParams g;
   g.thin_ratio = 0.5;
   EXPECT_THROW(GeometricSegmenter{g}, std::invalid_argument);
+  for (auto bad : {+[](GeometricParams& q) { q.hidden_reach = 0; }, +[](GeometricParams& q) { q.hidden_free_fraction = 1.5; },
+                   +[](GeometricParams& q) { q.hidden_floor_band = -0.1; }, +[](GeometricParams& q) { q.planar_rms_quad = -1e-3; },
+                   +[](GeometricParams& q) { q.min_top = std::nan(""); }, +[](GeometricParams& q) { q.floor_tol = -0.01; },
+                   +[](GeometricParams& q) { q.star_min_length = 0.0; }, +[](GeometricParams& q) { q.star_max_height = -0.1; },
+                   +[](GeometricParams& q) { q.support_hole_min_area = std::nan(""); }}) {
+    GeometricParams q;
+    bad(q);
+    EXPECT_THROW(GeometricSegmenter{q}, std::invalid_argument);
+  }
 }
 
 }  // namespace

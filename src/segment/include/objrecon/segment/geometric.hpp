@@ -91,11 +91,11 @@ struct GeometricParams {
   std::size_t min_pixels = 300;  ///< Smaller components are dropped (full-resolution pixels).
   /// Beyond min_pixels_depth (metres) the pixel threshold falls as 1/z^2, i.e. it becomes a fixed
   /// visible area (min_pixels pixels at that depth), but never below min_pixels_far pixels: an
-  /// object 3 m away covers a quarter of the pixels it covers at 1.5 m. Off by default
-  /// (min_pixels_far = min_pixels): with 100 it finds more of the far objects of the office
-  /// rooms but also keeps clutter 3-4 m away in the TUM frame (README, issue 12).
+  /// object 3 m away covers a quarter of the pixels it covers at 1.5 m. With 150 (the default) it
+  /// finds most of the far objects of the office rooms; lower, it keeps clutter 3-4 m away in
+  /// the TUM frame (README, issue 12). min_pixels_far = min_pixels: a fixed pixel count.
   double min_pixels_depth = 1.5;
-  std::size_t min_pixels_far = 300;
+  std::size_t min_pixels_far = 150;
   /// The pixel threshold for a component at mean depth z (metres), see min_pixels_depth.
   [[nodiscard]] double min_pixels_at(double z) const;
 
@@ -108,14 +108,22 @@ struct GeometricParams {
   /// its widest horizontal extent: a chair or table leg;
   double thin_min_height = 0.25;
   double thin_ratio = 6.0;
-  /// (a bar) held more than bar_min_lift above its support (or on the floor, the lowest of
-  /// several supports), lower than bar_max_height, narrower
+  /// The floor, for the bar and star tests: with several supports, the lowest one and any patch
+  /// less than floor_tol (metres) above it (one floor seen in pieces round the furniture).
+  double floor_tol = 0.02;
+  /// (a bar) held more than bar_min_lift above its support (or on the floor), lower than
+  /// bar_max_height, narrower
   /// than bar_max_width and longer than bar_min_length (metres, principal axes of its
   /// footprint): the spoke of a chair base on its castors;
   double bar_min_lift = 0.025;
   double bar_max_height = 0.15;
   double bar_max_width = 0.08;
   double bar_min_length = 0.12;
+  /// (a star) on the floor, lower than star_max_height and longer than star_min_length (metres,
+  /// first principal axis of its footprint): a chair's star base, its hub with two or more
+  /// spokes (bent, so not a bar). A low floor object must be shorter than star_min_length.
+  double star_max_height = 0.20;
+  double star_min_length = 0.30;
   /// (large) its visible surface exceeds max_area (m^2): a backrest, a cabinet side;
   double max_area = 0.12;
   /// (sparse) longer than sparse_min_length (metres) across its footprint, with less surface
@@ -125,11 +133,34 @@ struct GeometricParams {
   /// (planar) its cells lie on one plane within planar_rms (metres, RMS) and it covers more than
   /// planar_area (m^2) or is longer than planar_length (metres): a board, a panel, a desk edge.
   double planar_rms = 0.005;
+  /// The depth noise at mean depth z, planar_rms_quad * z^2 (metres), is taken out of that RMS
+  /// (in quadrature) first: a structured-light sensor has sigma_z = sigma_disparity z^2 / (f b),
+  /// 0.0017 z^2 per pixel for Kinect v1 / Xtion, half that for the mean of a 2 x 2 cell
+  /// (1/metres). 0: the raw RMS.
+  double planar_rms_quad = 0.00085;
   double planar_area = 0.06;
   double planar_length = 0.35;
+  /// (edge) its top (98 % quantile) is less than min_top (metres) over its support: the
+  /// support's own front edge, or a sliver below it (finite; negative: off);
+  double min_top = 0.015;
+  /// (hidden top) it stands on the floor (a support less than hidden_floor_band metres above the
+  /// lowest: objects on a shelf board stand under the board above, their tops hidden by it), most
+  /// of its cells lie under a higher support's hull (hull_margin), and in at most
+  /// hidden_free_fraction of its image columns is the first valid cell above its top (within
+  /// hidden_reach grid cells) farther away beyond a depth jump: a desk leg, a shelf or desk panel,
+  /// a chair column, cut off by the chair or the desk in front (image rows: the camera is
+  /// assumed roughly upright);
+  int hidden_reach = 2;
+  double hidden_free_fraction = 0.5;
+  double hidden_floor_band = 0.10;
   /// (a strip) narrower than strip_width (metres, second principal axis) and longer than
   /// planar_length, planar or not: the front edge of a desk top or a shelf board.
   double strip_width = 0.06;
+
+  /// A patch of support cells that a kept component encloses in the image is its own when its
+  /// image-plane area at its depth is at least support_hole_min_area (m^2): the floor of a bin or
+  /// a tray seen over its rim, not the gap in a mug's handle (infinite: never).
+  double support_hole_min_area = 0.002;
 
   int threads = 1;  ///< Worker threads (>= 1).
 
