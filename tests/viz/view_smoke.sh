@@ -9,7 +9,9 @@ if [ ! -d "$DATA/ycbv/0001" ]; then
   echo "shared data missing: $DATA/ycbv/0001"; [ "${CI:-}" = true ] && exit 1; exit 77
 fi
 TMP="$(mktemp -d)"; trap 'rm -rf "$TMP"' EXIT
-xvfb-run -a -s "-screen 0 1600x900x24" "$BIN" view --input "$DATA/ycbv/0001" --seconds 4 \
+# OBJRECON_VIEW_PRELOAD (ASan builds, tests/viz/CMakeLists.txt): LD_PRELOAD for objrecon only, not Xvfb.
+pre=(); [ -n "${OBJRECON_VIEW_PRELOAD:-}" ] && pre=(env LD_PRELOAD="$OBJRECON_VIEW_PRELOAD")
+xvfb-run -a -s "-screen 0 1600x900x24" "${pre[@]}" "$BIN" view --input "$DATA/ycbv/0001" --seconds 4 \
   --size 800x450 --screenshot "$TMP/shot.png" 2>"$TMP/log" || { cat "$TMP/log"; exit 1; }
 cat "$TMP/log"
 [ -s "$TMP/shot.png" ] || { echo "no screenshot"; exit 1; }
