@@ -14,8 +14,8 @@ add_library(objrecon_eval
   segmentation_report.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
-# Unity builds (scripts/test-sanitizers): plots.cpp's fmt() helper clashes with another file's.
-set_source_files_properties(plots.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Not unity-built (scripts/test-sanitizers): its files' helpers (require, fmt) share names.
+set_target_properties(objrecon_eval PROPERTIES UNITY_BUILD OFF)
 target_include_directories(objrecon_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_eval PUBLIC objrecon::core objrecon::io

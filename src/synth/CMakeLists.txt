@@ -21,9 +21,8 @@ add_library(objrecon_synth
   train_look.cpp
 )
 add_library(objrecon::synth ALIAS objrecon_synth)
-# Unity builds (scripts/test-sanitizers): these files' helpers (kPi, kDeg, check) clash with others'.
-set_source_files_properties(office.cpp scene_layout.cpp structured_light.cpp tof.cpp
-                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# Not unity-built (scripts/test-sanitizers): its files' helpers (kPi, kDeg, check) share names.
+set_target_properties(objrecon_synth PROPERTIES UNITY_BUILD OFF)
 target_include_directories(objrecon_synth PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_synth PUBLIC objrecon::core objrecon::io Threads::Threads
