@@ -8,13 +8,71 @@
 #include <opencv2/dnn/shape_utils.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "objrecon/segment_dnn/deform_conv.hpp"
 
+#if defined(__SANITIZE_THREAD__)
+#define OBJRECON_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define OBJRECON_TSAN 1
+#endif
+#endif
+#ifdef OBJRECON_TSAN
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+#endif
+
 namespace objrecon::segment_dnn {
 
 namespace {
+
+// cv::parallel_for_ is a fork and a join: what the caller did before happens before each stripe,
+// and each stripe happens before it returns. OpenCV's pool (TBB) synchronises in code that
+// ThreadSanitizer does not instrument, so a TSan build declares both edges to it (no-ops in other
+// builds); races between stripes are still reported.
+void happens_before(const void* token) {
+#ifdef OBJRECON_TSAN
+  __tsan_release(const_cast<void*>(token));
+#else
+  (void)token;
+#endif
+}
+void happens_after(const void* token) {
+#ifdef OBJRECON_TSAN
+  __tsan_acquire(const_cast<void*>(token));
+#else
+  (void)token;
+#endif
+}
+
+/// cv::parallel_for_ over [0, n) with the fork and join edges above. The body object is made
+/// before the fork (the lambda overload would copy it into a std::function inside OpenCV's header,
+/// after it).
+template <class F>
+void parallel_stripes(int n, F f) {
+  class Body final : public cv::ParallelLoopBody {
+   public:
+    explicit Body(F fn) : fn_(std::move(fn)) {}
+    void operator()(const cv::Range& r) const override {
+      happens_after(&fork_);
+      fn_(r);
+      happens_before(&join_);
+    }
+    const char* fork() const { return &fork_; }
+    const char* join() const { return &join_; }
+
+   private:
+    F fn_;
+    char fork_ = 0, join_ = 0;
+  };
+  const Body body(std::move(f));
+  happens_before(body.fork());
+  cv::parallel_for_(cv::Range(0, n), body);
+  happens_after(body.join());
+}
 
 /// DCNv2 forward over the DeformConvShape kernel; positions split across OpenCV's thread pool.
 class DeformConvLayer final : public cv::dnn::Layer {
@@ -69,7 +127,7 @@ class DeformConvLayer final : public cv::dnn::Layer {
       const float* x = in[0].ptr<float>() + b * x_step;
       const float* om = in[1].ptr<float>() + b * om_step;
       float* y = out[0].ptr<float>() + b * out_step;
-      cv::parallel_for_(cv::Range(0, stripes), [&](const cv::Range& r) {
+      parallel_stripes(stripes, [&](const cv::Range& r) {
         std::vector<float> scratch;
         for (int i = r.start; i < r.end; ++i)
           deform_conv2d(s, x, om, weight.ptr<float>(), bp, y, i * stripe, (i + 1) * stripe, scratch);
