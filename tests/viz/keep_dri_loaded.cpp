@@ -18,7 +18,7 @@
 
 extern "C" int dlclose(void* handle) {
   link_map* map = nullptr;
-  if (handle != nullptr && ::dlinfo(handle, RTLD_DI_LINKMAP, &map) == 0 && map != nullptr &&
+  if (::dlinfo(handle, RTLD_DI_LINKMAP, &map) == 0 && map != nullptr &&
       map->l_name != nullptr && std::strstr(map->l_name, "_dri.so") != nullptr) {
     return 0;
   }
