@@ -14,6 +14,8 @@ add_library(objrecon_eval
   segmentation_report.cpp
 )
 add_library(objrecon::eval ALIAS objrecon_eval)
+# Not unity-built (scripts/test-sanitizers): its files' helpers (require, fmt) share names.
+set_target_properties(objrecon_eval PROPERTIES UNITY_BUILD OFF)
 target_include_directories(objrecon_eval PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(objrecon_eval PUBLIC objrecon::core objrecon::io
