@@ -56,7 +56,7 @@ std::optional<Tag> tag_at(const Reader& r, std::size_t pos) {
 
 /// The headers of a miMATRIX whose tag starts at 0 of `r.b`; `complete` says whether `r.b` holds
 /// the whole element (else only its first bytes, from a compressed stream).
-std::string check_matrix(const Reader& r, bool complete) {
+std::string check_matrix(const Reader& r, bool complete, std::vector<MatVarHeader>* headers) {
   const auto m = tag_at(r, 0);
   if (!m || m->type != kMiMatrix) return "a variable is not a MATLAB array (miMATRIX)";
   const std::size_t end = complete ? m->data + m->size : SIZE_MAX;
@@ -77,19 +77,27 @@ std::string check_matrix(const Reader& r, bool complete) {
   if (!dims || dims->type != kMiInt32 || dims->size < 4 || dims->size > 4 * kMaxRank ||
       dims->size % 4 != 0 || pos + dims->total > end)
     return "a variable has corrupt dimensions";
+  MatVarHeader h;
+  bool all_dims = true;
   for (std::size_t i = 0; i < dims->size / 4; ++i) {
     const auto d = r.u32(dims->data + 4 * i);
     if (!d) {
       if (complete) return "a variable has corrupt dimensions";
+      all_dims = false;
       break;
     }
     if (*d > 0x7FFFFFFFu) return "a variable has a negative dimension";
+    h.dims.push_back(*d);
   }
   pos += dims->total;
   const auto name = tag_at(r, pos);
   if (!name) return complete ? "a variable has no name" : "";
   if (name->type != kMiInt8 || name->size > kMaxName || pos + name->total > end)
     return "a variable has a corrupt name";
+  if (headers && all_dims && name->data <= r.b.size() && r.b.size() - name->data >= name->size) {
+    h.name.assign(r.b.substr(name->data, name->size));
+    headers->push_back(std::move(h));
+  }
   return "";
 }
 
@@ -113,7 +121,7 @@ std::optional<std::string> inflate_head(std::string_view z) {
 
 }  // namespace
 
-std::string check_mat5(std::string_view b) {
+std::string check_mat5(std::string_view b, std::vector<MatVarHeader>* headers) {
   if (b.size() < 128) return "cannot open as a MATLAB file (shorter than the 128-byte v5 header)";
   Reader r{b, false};
   const std::string_view endian = b.substr(126, 2);
@@ -133,11 +141,11 @@ std::string check_mat5(std::string_view b) {
              std::to_string(t->size) + " bytes, " + std::to_string(b.size() - t->data) + " left)";
     std::string err;
     if (t->type == kMiMatrix) {
-      err = check_matrix(Reader{b.substr(pos, t->data - pos + t->size), r.big}, true);
+      err = check_matrix(Reader{b.substr(pos, t->data - pos + t->size), r.big}, true, headers);
     } else if (t->type == kMiCompressed) {
       const auto head = inflate_head(b.substr(t->data, t->size));
       if (!head) return "a compressed variable at byte " + std::to_string(pos) + " is corrupt";
-      err = check_matrix(Reader{*head, r.big}, head->size() < kHeaderBytes);
+      err = check_matrix(Reader{*head, r.big}, head->size() < kHeaderBytes, headers);
     } else {
       return "unexpected element type " + std::to_string(t->type) + " at byte " +
              std::to_string(pos);

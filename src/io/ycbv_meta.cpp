@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "mat_check.hpp"
 #include "objrecon/io/atomic_file.hpp"
@@ -44,8 +45,15 @@ class MetaReader {
     check_file_size(path_, limits_.max_mat_bytes, "meta file", "max_mat_bytes");
     // libmatio trusts the sizes in variable headers (a name length of 2 GB is allocated as
     // such); check them first.
-    const std::string problem = detail::check_mat5(read_file_bytes(path_));
+    std::vector<detail::MatVarHeader> headers;
+    const std::string problem = detail::check_mat5(read_file_bytes(path_), &headers);
     if (!problem.empty()) fail(problem);
+    // The variables read below, checked from their headers before libmatio is even loaded.
+    for (const auto& h : headers) {
+      for (const char* name : kVariables) {
+        if (h.name == name) check_elements(std::string("variable '") + name + "'", h.dims);
+      }
+    }
     mat_.reset(matio().Open(path_.c_str(), MAT_ACC_RDONLY));
     if (!mat_) fail("cannot open as a MATLAB file (corrupt or not a .mat file)");
   }
@@ -54,16 +62,24 @@ class MetaReader {
     throw IoError(path_.string() + ": " + what);
   }
 
+  /// Every variable read_ycbv_meta reads.
+  static constexpr const char* kVariables[] = {"intrinsic_matrix", "factor_depth", "cls_indexes", "poses"};
+
   /// Element count of `name` from its header alone; fails over limits_.max_mat_elements.
   void check_size(const char* name, const std::string& var) const {
     VarPtr info(matio().VarReadInfo(mat_.get(), name));
     if (!info) fail(var + " is missing or unreadable");
     if (info->rank < 0 || (info->rank > 0 && info->dims == nullptr))
       fail(var + " has a corrupt header");
+    check_elements(var, std::vector<std::uint64_t>(info->dims, info->dims + info->rank));
+  }
+
+  template <typename D>
+  void check_elements(const std::string& var, const std::vector<D>& dims_of) const {
     std::uint64_t n = 1;
     std::string dims;
-    for (int i = 0; i < info->rank; ++i) {
-      const std::uint64_t d = info->dims[i];
+    for (std::size_t i = 0; i < dims_of.size(); ++i) {
+      const std::uint64_t d = dims_of[i];
       dims += (i ? "x" : "") + std::to_string(d);
       n = (d != 0 && n > limits_.max_mat_elements / d) ? limits_.max_mat_elements + 1 : n * d;
     }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "image_header.hpp"
+#include "mat_check.hpp"
 #include "io_fixtures.hpp"
 #include "objrecon/io/cloud_io.hpp"
 #include "objrecon/io/image_io.hpp"
@@ -244,6 +245,19 @@ TEST(InputLimits, RefusesAMatVariableWithAbsurdDimensionsFromItsHeader) {
 
 // Found by fuzz_ycbv_meta (fuzz/found/fuzz_ycbv_meta/matio-name-length-2GB.mat): a variable's name
 // element claiming 0x74616572 bytes made libmatio's Mat_VarReadInfo malloc 1.95 GB.
+TEST(MatCheck, GivesEachVariablesNameAndDimensionsFromItsHeader) {
+  std::vector<detail::MatVarHeader> headers;
+  EXPECT_EQ(detail::check_mat5(mat_claiming("intrinsic_matrix", 100000, 7), &headers), "");
+  ASSERT_EQ(headers.size(), 1u);
+  EXPECT_EQ(headers[0].name, "intrinsic_matrix");
+  EXPECT_EQ(headers[0].dims, (std::vector<std::uint32_t>{100000, 7}));
+  // The same limit message as libmatio's header gives (read_ycbv_meta checks both ways).
+  TempDir tmp;
+  write_bytes(tmp / "m.mat", mat_claiming("poses", 3, 4000000));
+  EXPECT_CONTAINS(io_error([&] { (void)read_ycbv_meta(tmp / "m.mat"); }),
+                  "variable 'poses' is 3x4000000, over the limit of 1048576 elements (InputLimits::max_mat_elements)");
+}
+
 TEST(MatCheck, RefusesHeaderSizesThatLibmatioWouldAllocate) {
   TempDir tmp;
   std::string m = mat_claiming("intrinsic_matrix", 3, 3);
