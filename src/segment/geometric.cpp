@@ -183,9 +183,10 @@ void GeometricSegmenter::run(const Frame& frame, detail::Workspace& ws) const {
   const GeometricParams& p = params_;
   detail::make_organized_cloud_into(frame, p.cloud, p.threads, ws.cloud, ws.cloud_scratch);
   const OrganizedCloud& c = ws.cloud;
-  detail::fit_support_plane_into(c, p.plane, nullptr, ws.primary, ws.plane_scratch);
+  detail::index_normal_cells(c, ws.normal_cells);
+  detail::fit_support_plane_into(c, ws.normal_cells, p.plane, nullptr, ws.primary, ws.plane_scratch);
   const double cell_angle = static_cast<double>(c.step) / frame.intrinsics.fx;
-  detail::find_supports_into(c, p.plane, p.supports, ws.primary, cell_angle, frame.gravity, ws.supports,
+  detail::find_supports_into(c, ws.normal_cells, p.plane, p.supports, ws.primary, cell_angle, frame.gravity, ws.supports,
                              ws.support_scratch, ws.plane_scratch);
   detail::make_table_into(c, ws.supports, cell_angle, p, ws.table, ws.table_scratch);
   const detail::Table& table = ws.table;

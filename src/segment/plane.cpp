@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -178,7 +179,9 @@ void detail::inlier_hull_of(const OrganizedCloud& c, PlaneFit& fit, std::vector<
 PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p) {
   PlaneFit fit;
   detail::PlaneScratch s;
-  detail::fit_support_plane_into(c, p, nullptr, fit, s);
+  detail::NormalCells nc;
+  detail::index_normal_cells(c, nc);
+  detail::fit_support_plane_into(c, nc, p, nullptr, fit, s);
   return fit;
 }
 
@@ -186,11 +189,27 @@ PlaneFit fit_support_plane(const OrganizedCloud& c, const PlaneParams& p, const 
   if (exclude.size() != c.size()) throw std::invalid_argument("fit_support_plane: exclude mask size differs from the cloud");
   PlaneFit fit;
   detail::PlaneScratch s;
-  detail::fit_support_plane_into(c, p, &exclude, fit, s);
+  detail::NormalCells nc;
+  detail::index_normal_cells(c, nc);
+  detail::fit_support_plane_into(c, nc, p, &exclude, fit, s);
   return fit;
 }
 
-void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& p,
+void detail::index_normal_cells(const OrganizedCloud& c, NormalCells& out) {
+  if (c.size() > UINT32_MAX) throw std::invalid_argument("index_normal_cells: the cloud has more than 2^32 cells");
+  out.idx.clear();
+  out.row.resize(static_cast<std::size_t>(c.height) + 1);
+  for (int v = 0; v < c.height; ++v) {
+    out.row[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(out.idx.size());
+    const std::size_t r = c.index(0, v);
+    for (std::size_t i = r; i < r + static_cast<std::size_t>(c.width); ++i) {
+      if (c.valid(i) && c.has_normal(i)) out.idx.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  out.row[static_cast<std::size_t>(c.height)] = static_cast<std::uint32_t>(out.idx.size());
+}
+
+void detail::fit_support_plane_into(const OrganizedCloud& c, const NormalCells& cells, const PlaneParams& p,
                                     const std::vector<std::uint8_t>* exclude_mask, PlaneFit& fit, PlaneScratch& scratch) {
   p.validate();
   if (exclude_mask && exclude_mask->size() != c.size()) {
@@ -205,15 +224,20 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
   fit.e2 = Eigen::Vector3d::UnitY();
   fit.hull.clear();
   fit.inliers.assign(c.size(), 0);
-  // Scoring set (an even subsample of the cells with normals) and refit set (every third cell
-  // in both directions).
+  if (cells.row.size() != static_cast<std::size_t>(c.height) + 1) {
+    throw std::invalid_argument("fit_support_plane: the normal cells were indexed for another cloud");
+  }
+  // Scoring set (an even subsample of the usable cells: with a normal, not excluded) and refit
+  // set (every third cell in both directions).
   const std::uint8_t* exclude = exclude_mask ? exclude_mask->data() : nullptr;
-  auto usable = [&](std::size_t i) { return (!exclude || exclude[i] == 0) && c.valid(i) && c.has_normal(i); };
   auto sample = [&](std::size_t i) {
     return Sample{c.points[i], c.normals[i], static_cast<float>(plane_tolerance(p, c.points[i].z()))};
   };
-  std::size_t ncand = 0;
-  for (std::size_t i = 0; i < c.size(); ++i) ncand += usable(i);
+  std::size_t ncand = cells.idx.size();
+  if (exclude) {
+    ncand = 0;
+    for (const std::uint32_t i : cells.idx) ncand += exclude[i] == 0;
+  }
   if (ncand < 3) return;
   const std::size_t stride = std::max<std::size_t>(1, ncand / p.eval_points);
   std::vector<Sample>& eval = scratch.eval;
@@ -225,15 +249,16 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
   std::size_t left = 0;  // usable cells until the next scoring sample (k % stride == 0 without a division)
   for (int v = 0; v < c.height; ++v) {
     const bool row3 = v % 3 == 0;
-    for (int u = 0; u < c.width; ++u) {
-      const std::size_t i = c.index(u, v);
-      if (!usable(i)) continue;
+    const std::size_t row = c.index(0, v);
+    for (std::uint32_t k = cells.row[static_cast<std::size_t>(v)]; k < cells.row[static_cast<std::size_t>(v) + 1]; ++k) {
+      const std::size_t i = cells.idx[k];
+      if (exclude && exclude[i]) continue;
       if (left == 0) {
         eval.push_back(sample(i));
         left = stride;
       }
       --left;
-      if (row3 && u % 3 == 0) sub.push_back(sample(i));
+      if (row3 && (i - row) % 3 == 0) sub.push_back(sample(i));
     }
   }
   const auto cos_tol = static_cast<float>(std::cos(p.normal_tol_deg * M_PI / 180.0));
@@ -286,8 +311,8 @@ void detail::fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& 
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double ss = 0.0;
   const auto tol_a = static_cast<float>(p.dist_tol_abs), tol_q = static_cast<float>(p.dist_tol_quad);
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (!usable(i)) continue;
+  for (const std::uint32_t i : cells.idx) {
+    if (exclude && exclude[i]) continue;
     const Eigen::Vector3f& x = c.points[i];
     const float e = pl.n.dot(x) + pl.d;
     if (std::abs(e) > tol_a + tol_q * x.z() * x.z() || std::abs(pl.n.dot(c.normals[i])) < cos_tol) continue;

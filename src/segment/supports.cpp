@@ -115,28 +115,41 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
     }
     if (sw > 0.0) h = sh / sw;
   }
-  std::vector<int>& patch = sc.patch;  // All -1 on entry and on return.
+  // in: 1 = within the tolerance and not in a patch yet, 2 = in a patch.
   std::vector<std::size_t>& stack = sc.stack;
   std::vector<std::size_t>& cells = sc.cells;
+  const auto W = static_cast<std::uint32_t>(c.width), H = static_cast<std::uint32_t>(c.height);
+  const std::ptrdiff_t w = c.width;
+  const std::ptrdiff_t ring[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};  // the order of the loops below
   for (const std::size_t seed : sc.cand_idx) {
-    if (!in[seed] || patch[seed] >= 0) continue;
+    if (in[seed] != 1) continue;
     Support s;
     cells.clear();
-    patch[seed] = 0;
+    in[seed] = 2;
     stack.assign(1, seed);
     while (!stack.empty()) {
       const std::size_t i = stack.back();
       stack.pop_back();
       cells.push_back(i);
       s.area += area[i];
-      const int u = static_cast<int>(i % static_cast<std::size_t>(c.width)), v = static_cast<int>(i / static_cast<std::size_t>(c.width));
+      const auto i32 = static_cast<std::uint32_t>(i);
+      const std::uint32_t v = i32 / W, u = i32 - v * W;
+      if (u > 0 && v > 0 && u + 1 < W && v + 1 < H) {
+        for (const std::ptrdiff_t d : ring) {
+          const auto j = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(i) + d);
+          if (in[j] != 1) continue;
+          in[j] = 2;
+          stack.push_back(j);
+        }
+        continue;
+      }
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du, vv = v + dv;
+          const int uu = static_cast<int>(u) + du, vv = static_cast<int>(v) + dv;
           if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
           const std::size_t j = c.index(uu, vv);
-          if (!in[j] || patch[j] >= 0) continue;
-          patch[j] = 0;
+          if (in[j] != 1) continue;
+          in[j] = 2;
           stack.push_back(j);
         }
       }
@@ -147,10 +160,7 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
     finish(c, up, h, s, pts);
     if (s.fit.found) out.push_back(std::move(s));
   }
-  for (const std::size_t i : sc.cand_idx) {
-    in[i] = 0;
-    patch[i] = -1;
-  }
+  for (const std::size_t i : sc.cand_idx) in[i] = 0;
 }
 
 }  // namespace
@@ -160,11 +170,14 @@ Supports find_supports(const OrganizedCloud& c, const PlaneParams& plane, const 
   Supports out;
   detail::SupportScratch s;
   detail::PlaneScratch ps;
-  detail::find_supports_into(c, plane, p, primary, cell_angle, gravity, out, s, ps);
+  detail::NormalCells nc;
+  detail::index_normal_cells(c, nc);
+  detail::find_supports_into(c, nc, plane, p, primary, cell_angle, gravity, out, s, ps);
   return out;
 }
 
-void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
+void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cells, const PlaneParams& plane,
+                                const SupportParams& p,
                                 const PlaneFit& primary, double cell_angle,
                                 const std::optional<Eigen::Vector3d>& gravity, Supports& out, SupportScratch& sc,
                                 PlaneScratch& ps) {
@@ -182,8 +195,10 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
     if (planes.size() <= np) planes.resize(np + 1);
     return planes[np++];
   };
-  std::size_t with_normals = 0;
-  for (std::size_t i = 0; i < c.size(); ++i) with_normals += c.valid(i) && c.has_normal(i);
+  if (cells.row.size() != static_cast<std::size_t>(c.height) + 1) {
+    throw std::invalid_argument("find_supports: the normal cells were indexed for another cloud");
+  }
+  const std::size_t with_normals = cells.idx.size();
   if (primary.found) {
     next_plane() = primary;
     std::vector<std::uint8_t>& exclude = sc.exclude;
@@ -194,7 +209,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
       // inliers of each later plane are such cells.
       if (k == 1) {
         left = 0;
-        for (std::size_t i = 0; i < c.size(); ++i) left += !exclude[i] && c.valid(i) && c.has_normal(i);
+        for (const std::uint32_t i : cells.idx) left += !exclude[i];
       } else {
         left -= planes[np - 1].inlier_count;
       }
@@ -203,7 +218,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
       q.seed = plane.seed + static_cast<std::uint32_t>(k);
       q.min_inlier_fraction = std::min(1.0, p.min_plane_fraction * static_cast<double>(with_normals) / static_cast<double>(left));
       PlaneFit& f = next_plane();
-      fit_support_plane_into(c, q, &exclude, f, ps);
+      fit_support_plane_into(c, cells, q, &exclude, f, ps);
       if (!f.found) {
         --np;
         break;
@@ -224,16 +239,15 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
   const auto cos_normal = std::cos(plane.normal_tol_deg * M_PI / 180.0);
 
   // Height histogram of the up-facing cells, by area.
-  std::vector<std::uint8_t>& candidate = sc.candidate;
   std::vector<double>& area = sc.area;
   std::vector<double>& height = sc.height;
-  candidate.assign(c.size(), 0);
   area.assign(c.size(), 0.0);
   height.assign(c.size(), 0.0);
   double lo = 1e9, hi = -1e9, max_tol = 0.0;
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (!c.valid(i) || !c.has_normal(i) || c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
-    candidate[i] = 1;
+  sc.cand_idx.clear();
+  for (const std::uint32_t i : cells.idx) {  // ascending: cand_idx is too
+    if (c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
+    sc.cand_idx.push_back(i);
     area[i] = cell_area(c, i, cell_angle);
     height[i] = out.up.dot(c.points[i].cast<double>());
     lo = std::min(lo, height[i]);
@@ -241,20 +255,13 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
     max_tol = std::max(max_tol, plane_tolerance(plane, c.points[i].z()));
   }
   if (lo > hi) return;
-  sc.cand_idx.clear();
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (candidate[i]) sc.cand_idx.push_back(i);
-  }
   sc.in.assign(c.size(), 0);
-  sc.patch.assign(c.size(), -1);
   const auto bins = static_cast<std::size_t>((hi - lo) / p.height_bin) + 1;
   std::vector<double>& hist = sc.hist;
   std::vector<double>& smooth = sc.smooth;
   hist.assign(bins + 2, 0.0);
   smooth.assign(bins + 2, 0.0);
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    if (candidate[i]) hist[1 + static_cast<std::size_t>((height[i] - lo) / p.height_bin)] += area[i];
-  }
+  for (const std::size_t i : sc.cand_idx) hist[1 + static_cast<std::size_t>((height[i] - lo) / p.height_bin)] += area[i];
   for (std::size_t b = 1; b <= bins; ++b) smooth[b] = 0.25 * hist[b - 1] + 0.5 * hist[b] + 0.25 * hist[b + 1];
   std::vector<std::size_t>& order = sc.order;
   order.clear();
@@ -302,7 +309,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
       s.fit = primary;
       s.height = primary_h;
       s.primary = primary_used = true;
-      for (std::size_t i = 0; i < c.size(); ++i) s.area += primary.inliers[i] ? area[i] : 0.0;
+      for (const std::size_t i : sc.cand_idx) s.area += primary.inliers[i] ? area[i] : 0.0;  // area = 0 elsewhere
       out.supports.push_back(std::move(s));
       continue;
     }
@@ -335,8 +342,13 @@ void detail::find_supports_into(const OrganizedCloud& c, const PlaneParams& plan
   for (std::size_t k = 0; k < np; ++k) {
     const PlaneFit& f = planes[k];
     if (std::abs(f.plane.n.dot(out.up)) > sin_par) continue;
+    // A plane's inliers have normals. The sum only grows, so it can stop at the threshold.
     double a = 0.0;
-    for (std::size_t i = 0; i < c.size(); ++i) a += f.inliers[i] ? cell_area(c, i, cell_angle) : 0.0;
+    for (const std::uint32_t i : cells.idx) {
+      if (!f.inliers[i]) continue;
+      a += cell_area(c, i, cell_angle);
+      if (a >= p.min_wall_area) break;
+    }
     if (a >= p.min_wall_area) out.walls.push_back(f);
   }
 }

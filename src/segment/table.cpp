@@ -15,24 +15,32 @@ void box_mean(int w, int h, const std::vector<float>& value, const std::vector<s
               float fallback, std::vector<float>& out, TableScratch& sc) {
   const auto W = static_cast<std::size_t>(w);
   const std::size_t n = W * static_cast<std::size_t>(h);
-  // Row prefix sums (one extra column), then the horizontal window sums.
+  // Row prefix sums (one extra column), then the horizontal window sums. Two rows at a time:
+  // each prefix sum is a chain of dependent additions, and two chains overlap in the pipeline.
   std::vector<float>&hs = sc.hs, &hn = sc.hn, &ps = sc.ps, &pn = sc.pn;
   hs.resize(n);
   hn.resize(n);
-  ps.resize(W + 1);
-  pn.resize(W + 1);
-  for (int v = 0; v < h; ++v) {
-    const std::size_t row = static_cast<std::size_t>(v) * W;
-    ps[0] = pn[0] = 0.0f;
+  ps.resize(2 * (W + 1));
+  pn.resize(2 * (W + 1));
+  float *ps0 = ps.data(), *ps1 = ps0 + W + 1, *pn0 = pn.data(), *pn1 = pn0 + W + 1;
+  for (int v = 0; v < h; v += 2) {
+    const std::size_t row0 = static_cast<std::size_t>(v) * W;
+    const bool two = v + 1 < h;
+    const std::size_t row1 = two ? row0 + W : row0;  // one row: the second chain repeats it
+    ps0[0] = pn0[0] = ps1[0] = pn1[0] = 0.0f;
     for (std::size_t u = 0; u < W; ++u) {
-      const float k = use[row + u] ? 1.0f : 0.0f;
-      ps[u + 1] = ps[u] + k * value[row + u];
-      pn[u + 1] = pn[u] + k;
+      const float k0 = use[row0 + u] ? 1.0f : 0.0f, k1 = use[row1 + u] ? 1.0f : 0.0f;
+      ps0[u + 1] = ps0[u] + k0 * value[row0 + u];
+      pn0[u + 1] = pn0[u] + k0;
+      ps1[u + 1] = ps1[u] + k1 * value[row1 + u];
+      pn1[u + 1] = pn1[u] + k1;
     }
     for (int u = 0; u < w; ++u) {
       const auto lo = static_cast<std::size_t>(std::max(0, u - r)), hi = static_cast<std::size_t>(std::min(w, u + r + 1));
-      hs[row + static_cast<std::size_t>(u)] = ps[hi] - ps[lo];
-      hn[row + static_cast<std::size_t>(u)] = pn[hi] - pn[lo];
+      hs[row0 + static_cast<std::size_t>(u)] = ps0[hi] - ps0[lo];
+      hn[row0 + static_cast<std::size_t>(u)] = pn0[hi] - pn0[lo];
+      hs[row1 + static_cast<std::size_t>(u)] = ps1[hi] - ps1[lo];
+      hn[row1 + static_cast<std::size_t>(u)] = pn1[hi] - pn1[lo];
     }
   }
   // Vertical window sums, running down each column.

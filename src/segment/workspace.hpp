@@ -17,6 +17,13 @@ struct PlaneSample {
   float tol;
 };
 
+/// The cells of an organised cloud with depth and a normal, in ascending order, and where each
+/// grid row's start in that list (index_normal_cells). The plane fits visit only these.
+struct NormalCells {
+  std::vector<std::uint32_t> idx;
+  std::vector<std::uint32_t> row;  ///< Size height + 1: row v is idx[row[v]] .. idx[row[v + 1] - 1].
+};
+
 /// Buffers of make_organized_cloud.
 struct CloudScratch {
   std::vector<float> inv, inv_s, ucen, vcen;
@@ -39,9 +46,8 @@ struct PlaneScratch {
 struct SupportScratch {
   std::vector<PlaneFit> planes;  ///< The primary plane and the planes after it.
   std::size_t plane_count = 0;   ///< Planes in use (the rest keep their capacity).
-  std::vector<std::uint8_t> exclude, candidate, in;
+  std::vector<std::uint8_t> exclude, in;
   std::vector<double> area, height, hist, smooth;
-  std::vector<int> patch;
   std::vector<std::size_t> stack, order, cand_idx, cells;
   std::vector<Support> found;  ///< The patches at one histogram peak.
 };
@@ -99,6 +105,7 @@ struct Workspace {
   int width = 0, height = 0;  ///< Grid size that edges was made for.
   OrganizedCloud cloud;
   CloudScratch cloud_scratch;
+  NormalCells normal_cells;
   PlaneFit primary;
   PlaneScratch plane_scratch;
   Supports supports;
@@ -158,14 +165,18 @@ void make_table_into(const OrganizedCloud& c, const Supports& supports, double c
 /// make_organized_cloud into `c`, reusing its capacity and that of `s`.
 void make_organized_cloud_into(const Frame& frame, const CloudParams& p, int threads,
                                OrganizedCloud& c, CloudScratch& s);
-/// fit_support_plane into `fit` (exclude may be null: no cell excluded), reusing capacity.
-void fit_support_plane_into(const OrganizedCloud& c, const PlaneParams& p,
+/// The cells of `c` with depth and a normal into `out`, reusing its capacity.
+void index_normal_cells(const OrganizedCloud& c, NormalCells& out);
+/// fit_support_plane into `fit` (exclude may be null: no cell excluded), reusing capacity;
+/// `cells` = index_normal_cells(c).
+void fit_support_plane_into(const OrganizedCloud& c, const NormalCells& cells, const PlaneParams& p,
                             const std::vector<std::uint8_t>* exclude, PlaneFit& fit,
                             PlaneScratch& s);
 /// inlier_hull into fit.hull; pts is scratch.
 void inlier_hull_of(const OrganizedCloud& c, PlaneFit& fit, std::vector<Eigen::Vector2d>& pts);
-/// find_supports into `out`, reusing capacity.
-void find_supports_into(const OrganizedCloud& c, const PlaneParams& plane, const SupportParams& p,
+/// find_supports into `out`, reusing capacity; `cells` = index_normal_cells(c).
+void find_supports_into(const OrganizedCloud& c, const NormalCells& cells, const PlaneParams& plane,
+                        const SupportParams& p,
                         const PlaneFit& primary, double cell_angle,
                         const std::optional<Eigen::Vector3d>& gravity, Supports& out,
                         SupportScratch& s, PlaneScratch& ps);
