@@ -100,28 +100,33 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
                  std::vector<Support>& out) {
   out.clear();
   const std::vector<double>& area = sc.area;
-  const std::vector<double>& height = sc.height;  // up . x per candidate cell
   std::vector<std::uint8_t>& in = sc.in;  // All 0 on entry and on return.
+  // The candidates as compact arrays in cand_idx order (see find_supports_into): the passes
+  // below read them in sequence.
+  const std::size_t nc = sc.cand_idx.size();
+  const double *ch = sc.cand_h.data(), *ca = sc.cand_a.data(), *ct = sc.cand_tol.data();
+  std::vector<std::size_t>& marked = sc.marked;  // cand_idx entries within the tolerance of h
   double h = h0;
   for (int pass = 0; pass < 2; ++pass) {
     double sw = 0.0, sh = 0.0;
-    for (const std::size_t i : sc.cand_idx) {
-      in[i] = 0;
-      const double hi = height[i];
-      if (std::abs(hi - h) > plane_tolerance(plane, c.points[i].z())) continue;
-      in[i] = 1;
-      sw += area[i];
-      sh += area[i] * hi;
+    if (pass == 1) marked.clear();
+    for (std::size_t k = 0; k < nc; ++k) {
+      const double hi = ch[k];
+      if (std::abs(hi - h) > ct[k]) continue;
+      if (pass == 1) marked.push_back(sc.cand_idx[k]);
+      sw += ca[k];
+      sh += ca[k] * hi;
     }
     if (sw > 0.0) h = sh / sw;
   }
+  for (const std::size_t i : marked) in[i] = 1;
   // in: 1 = within the tolerance and not in a patch yet, 2 = in a patch.
   std::vector<std::size_t>& stack = sc.stack;
   std::vector<std::size_t>& cells = sc.cells;
   const auto W = static_cast<std::uint32_t>(c.width), H = static_cast<std::uint32_t>(c.height);
   const std::ptrdiff_t w = c.width;
   const std::ptrdiff_t ring[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};  // the order of the loops below
-  for (const std::size_t seed : sc.cand_idx) {
+  for (const std::size_t seed : marked) {
     if (in[seed] != 1) continue;
     Support s;
     cells.clear();
@@ -160,7 +165,7 @@ void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen:
     finish(c, up, h, s, pts);
     if (s.fit.found) out.push_back(std::move(s));
   }
-  for (const std::size_t i : sc.cand_idx) in[i] = 0;
+  for (const std::size_t i : marked) in[i] = 0;
 }
 
 }  // namespace
@@ -240,19 +245,24 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
 
   // Height histogram of the up-facing cells, by area.
   std::vector<double>& area = sc.area;
-  std::vector<double>& height = sc.height;
   area.assign(c.size(), 0.0);
-  height.assign(c.size(), 0.0);
   double lo = 1e9, hi = -1e9, max_tol = 0.0;
   sc.cand_idx.clear();
+  sc.cand_h.clear();
+  sc.cand_a.clear();
+  sc.cand_tol.clear();
   for (const std::uint32_t i : cells.idx) {  // ascending: cand_idx is too
     if (c.normals[i].cast<double>().dot(out.up) < cos_normal) continue;
     sc.cand_idx.push_back(i);
     area[i] = cell_area(c, i, cell_angle);
-    height[i] = out.up.dot(c.points[i].cast<double>());
-    lo = std::min(lo, height[i]);
-    hi = std::max(hi, height[i]);
-    max_tol = std::max(max_tol, plane_tolerance(plane, c.points[i].z()));
+    const double hgt = out.up.dot(c.points[i].cast<double>());
+    const double tol = plane_tolerance(plane, c.points[i].z());
+    sc.cand_h.push_back(hgt);
+    sc.cand_a.push_back(area[i]);
+    sc.cand_tol.push_back(tol);
+    lo = std::min(lo, hgt);
+    hi = std::max(hi, hgt);
+    max_tol = std::max(max_tol, tol);
   }
   if (lo > hi) return;
   sc.in.assign(c.size(), 0);
@@ -261,7 +271,8 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
   std::vector<double>& smooth = sc.smooth;
   hist.assign(bins + 2, 0.0);
   smooth.assign(bins + 2, 0.0);
-  for (const std::size_t i : sc.cand_idx) hist[1 + static_cast<std::size_t>((height[i] - lo) / p.height_bin)] += area[i];
+  for (std::size_t k = 0; k < sc.cand_idx.size(); ++k)
+    hist[1 + static_cast<std::size_t>((sc.cand_h[k] - lo) / p.height_bin)] += sc.cand_a[k];
   for (std::size_t b = 1; b <= bins; ++b) smooth[b] = 0.25 * hist[b - 1] + 0.5 * hist[b] + 0.25 * hist[b + 1];
   std::vector<std::size_t>& order = sc.order;
   order.clear();

@@ -47,8 +47,9 @@ struct SupportScratch {
   std::vector<PlaneFit> planes;  ///< The primary plane and the planes after it.
   std::size_t plane_count = 0;   ///< Planes in use (the rest keep their capacity).
   std::vector<std::uint8_t> exclude, in;
-  std::vector<double> area, height, hist, smooth;
-  std::vector<std::size_t> stack, order, cand_idx, cells;
+  std::vector<double> area, hist, smooth;
+  std::vector<std::size_t> stack, order, cand_idx, cells, marked;
+  std::vector<double> cand_h, cand_a, cand_tol;  ///< Height, area and tolerance per cand_idx entry.
   std::vector<Support> found;  ///< The patches at one histogram peak.
 };
 
