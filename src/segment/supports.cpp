@@ -92,10 +92,10 @@ void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Suppor
   detail::inlier_hull_of(c, s.fit, pts);
 }
 
-// The up-facing cells within the plane tolerance of height h0 (refined once to their mean),
+// The up-facing cells within their plane tolerance (sc.cand_tol) of height h0 (refined once to their mean),
 // split into 8-connected patches (a desk and a chair seat at one height are two supports); the
 // patches of at least min_area m^2.
-void supports_at(const OrganizedCloud& c, const PlaneParams& plane, const Eigen::Vector3d& up, double h0,
+void supports_at(const OrganizedCloud& c, const Eigen::Vector3d& up, double h0,
                  double min_area, detail::SupportScratch& sc, std::vector<Eigen::Vector2d>& pts,
                  std::vector<Support>& out) {
   out.clear();
@@ -307,7 +307,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
       if (bound < 0.999 * p.min_support_area) continue;
     }
     std::vector<Support>& found = sc.found;
-    supports_at(c, plane, out.up, h0, p.min_support_area, sc, ps.hull_pts, found);
+    supports_at(c, out.up, h0, p.min_support_area, sc, ps.hull_pts, found);
     if (found.empty()) continue;
     const double h = found.front().height;
     near = false;
