@@ -42,6 +42,15 @@ bool top_hidden(const OrganizedCloud& c, const GridLabels& labels, int l, const 
   return columns > 0 && static_cast<double>(free) <= p.hidden_free_fraction * static_cast<double>(columns);
 }
 
+// Whether some cell lies in the first or last grid column.
+bool touches_side(const OrganizedCloud& c, const std::vector<std::size_t>& cells) {
+  const auto w = static_cast<std::size_t>(c.width);
+  for (const std::size_t i : cells) {
+    if (i % w == 0 || i % w == w - 1) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 void furniture(const OrganizedCloud& c, const Table& table, const GeometricParams& p, const GridLabels& labels,
@@ -121,6 +130,12 @@ void furniture(const OrganizedCloud& c, const Table& table, const GeometricParam
     }
     // A low, wide piece on the floor: a chair's star base (hub and spokes), or part of it.
     if (on_floor && top < p.star_max_height && length > p.star_min_length) {
+      out[l] = 1;
+      continue;
+    }
+    // On the floor and cut by the image's left or right side: a desk leg, a panel or a chair
+    // of which only a slice is seen (labelled objects stand on boards, mostly, or whole in view).
+    if (p.floor_side_cut && on_floor && touches_side(c, cells[l])) {
       out[l] = 1;
       continue;
     }

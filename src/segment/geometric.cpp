@@ -57,6 +57,7 @@ void GeometricParams::validate() const {
   if (!(max_area > 0.0)) bad("max_area must be > 0");
   if (!(floor_tol >= 0.0)) bad("floor_tol must be >= 0");
   if (!(support_hole_min_area >= 0.0)) bad("support_hole_min_area must be >= 0 (infinite: off)");
+  if (!(max_depth_step > 0.0)) bad("max_depth_step must be > 0 (infinite: off)");
   if (!(star_max_height >= 0.0 && star_min_length > 0.0)) bad("star_max_height must be >= 0, star_min_length > 0");
   if (!(bar_min_lift >= 0.0 && bar_max_height >= 0.0 && bar_max_width >= 0.0 && bar_min_length >= 0.0)) bad("bar_* must be >= 0");
   if (!(planar_rms >= 0.0)) bad("planar_rms must be >= 0");

@@ -11,10 +11,17 @@ namespace {
 
 // Border evidence between neighbouring cells: their boundary strengths, and the inverse-depth
 // step relative to the depth-jump threshold (2 at the threshold: a depth jump).
+// A step beyond max_step (metres) counts as a full jump whatever the depth.
 float link_strength(const OrganizedCloud& c, const std::vector<float>& strength, std::size_t a, std::size_t b,
-                    float jump) {
-  const float step = std::abs(1.0f / c.points[a].z() - 1.0f / c.points[b].z()) * (2.0f / jump);
+                    float jump, float max_step) {
+  const float za = c.points[a].z(), zb = c.points[b].z();
+  const float step = std::abs(za - zb) > max_step ? 2.0f : std::abs(1.0f / za - 1.0f / zb) * (2.0f / jump);
   return std::max({strength[a], strength[b], step});
+}
+
+// Neighbouring depths on one surface: depth_continuous and no step beyond max_step (metres).
+bool continuous(float za, float zb, float jump, float max_step) {
+  return depth_continuous(za, zb, jump) && std::abs(za - zb) <= max_step;
 }
 
 }  // namespace
@@ -23,17 +30,18 @@ void watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cl
                        const GeometricParams& p, Workspace& ws) {
   const std::size_t n = c.size();
   const float jump = p.cloud.depth_jump_at_1m;
+  const auto max_step = static_cast<float>(p.max_depth_step);
   const auto seed_level = static_cast<float>(p.seed_level);
   const int w = c.width;
   auto linked = [&](std::size_t a, std::size_t b) {
-    return cls[b] == CellClass::Object && depth_continuous(c.points[a].z(), c.points[b].z(), jump);
+    return cls[b] == CellClass::Object && continuous(c.points[a].z(), c.points[b].z(), jump, max_step);
   };
   // Seeds: cells of low strength joined by links of low strength.
   UnionFind& uf = ws.uf;
   uf.reset(n);
   auto is_seed = [&](std::size_t i) { return cls[i] == CellClass::Object && strength[i] < seed_level; };
   auto seed_link = [&](std::size_t a, std::size_t b) {
-    return is_seed(b) && link_strength(c, strength, a, b, jump) < seed_level;
+    return is_seed(b) && link_strength(c, strength, a, b, jump, max_step) < seed_level;
   };
   for (int v = 0; v < c.height; ++v) {
     for (int u = 0; u < w; ++u) {
@@ -62,7 +70,7 @@ void watershed_regions(const OrganizedCloud& c, const std::vector<CellClass>& cl
   constexpr int kLevels = 64;
   constexpr float kMax = 2.0f;
   auto level = [&](std::size_t i, std::size_t j) {
-    const float x = link_strength(c, strength, i, j, jump);
+    const float x = link_strength(c, strength, i, j, jump, max_step);
     return std::min(kLevels - 1, static_cast<int>(x * (static_cast<float>(kLevels) / kMax)));
   };
   std::vector<std::vector<std::size_t>>& bucket = ws.bucket;
@@ -118,6 +126,7 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
                    const GeometricParams& p, GridLabels& labels, Workspace& ws) {
   (void)cls;
   const float jump = p.cloud.depth_jump_at_1m;
+  const auto max_step = static_cast<float>(p.max_depth_step);
   const auto nl = static_cast<std::size_t>(labels.count);
   std::vector<BorderMap>& adj = ws.adj;
   if (adj.size() < nl) adj.resize(nl);
@@ -125,7 +134,7 @@ void merge_regions(const OrganizedCloud& c, const std::vector<CellClass>& cls, c
   auto visit = [&](std::size_t a, std::size_t b) {
     const int la = labels.id[a], lb = labels.id[b];
     if (la < 0 || lb < 0 || la == lb) return;
-    const double s = std::min(2.0f, link_strength(c, strength, a, b, jump));
+    const double s = std::min(2.0f, link_strength(c, strength, a, b, jump, max_step));
     for (const auto& [x, y] : {std::pair<int, int>{la, lb}, std::pair<int, int>{lb, la}}) {
       Border& e = adj[static_cast<std::size_t>(x)][y];
       e.sum += s;

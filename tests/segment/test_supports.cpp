@@ -277,6 +277,55 @@ TEST(Supports, TrayFloorSeenOverItsRimIsPartOfTheTray) {
   EXPECT_GT(with, without + 0.1);
 }
 
+TEST(Supports, FarObjectIsCutFromThePostBehindItByMaxDepthStep) {
+  // room()'s table seen from 2.8 m: a box on it and a post 0.14 m behind it. Their inverse depths
+  // differ by ~0.017 1/m, under the 0.02 1/m jump, but the step is above max_depth_step: with
+  // the rule the box's mask holds none of the post; without it, a band of the post's cells.
+  SynthScene s = room();
+  s.eye = {0.24, -2.51, 1.38};
+  s.boxes = {
+      {{-0.15, -0.2, 0.0}, {-0.05, -0.1, 0.12}, {200, 60, 50}},  // 1: the object
+      {{-0.14, 0.03, 0.0}, {-0.06, 0.05, 0.14}, {190, 70, 60}},  // 2: a post behind it
+  };
+  std::vector<int> ids;
+  const Frame f = render(s, &ids);
+  // IoU of the box's best instance with the box, and that instance's IoU with the post.
+  auto box = [&](const GeometricParams& p) {
+    std::pair<double, double> best{0.0, 0.0};
+    for (const auto& in : GeometricSegmenter(p).segment(f)) {
+      const double a = objrecon::testing::iou(in.mask, ids, 1);
+      if (a > best.first) best = {a, objrecon::testing::iou(in.mask, ids, 2)};
+    }
+    return best;
+  };
+  GeometricParams p;
+  const auto with = box(p);
+  p.max_depth_step = std::numeric_limits<double>::infinity();  // the rule off
+  const auto without = box(p);
+  EXPECT_GT(with.first, 0.84);
+  EXPECT_LT(with.second, 0.005);
+  EXPECT_GT(without.second, 0.01);
+  EXPECT_GT(with.first, without.first);
+}
+
+TEST(Supports, FloorPieceCutByTheImageSideIsFurniture) {
+  SynthScene s = room();
+  const double fz = s.floor_z;
+  s.boxes = {
+      {{0.2, -0.75, fz}, {0.4, -0.6, fz + 0.22}, {220, 200, 40}},    // 1: on the floor, whole in view
+      {{-1.1, -0.8, fz}, {-0.85, -0.65, fz + 0.22}, {200, 60, 50}},  // 2: on the floor, cut by the left side
+  };
+  std::vector<int> ids;
+  const Frame f = render(s, &ids);
+  bool cut = false;
+  for (int v = 0; v < s.height; ++v) cut = cut || ids[static_cast<std::size_t>(v * s.width)] == 2;
+  ASSERT_TRUE(cut);  // box 2 reaches the image's left column
+  EXPECT_EQ(found_boxes(s), (std::vector<int>{1}));
+  GeometricParams p;
+  p.floor_side_cut = false;  // the rule off: both found
+  EXPECT_EQ(found_boxes(s, nullptr, p), (std::vector<int>{1, 2}));
+}
+
 TEST(Supports, ParamsAreValidated) {
   SupportParams p;
   EXPECT_NO_THROW(p.validate());
@@ -289,7 +338,8 @@ TEST(Supports, ParamsAreValidated) {
                    +[](GeometricParams& q) { q.hidden_floor_band = -0.1; }, +[](GeometricParams& q) { q.planar_rms_quad = -1e-3; },
                    +[](GeometricParams& q) { q.min_top = std::nan(""); }, +[](GeometricParams& q) { q.floor_tol = -0.01; },
                    +[](GeometricParams& q) { q.star_min_length = 0.0; }, +[](GeometricParams& q) { q.star_max_height = -0.1; },
-                   +[](GeometricParams& q) { q.support_hole_min_area = std::nan(""); }}) {
+                   +[](GeometricParams& q) { q.support_hole_min_area = std::nan(""); },
+                   +[](GeometricParams& q) { q.max_depth_step = 0.0; }}) {
     GeometricParams q;
     bad(q);
     EXPECT_THROW(GeometricSegmenter{q}, std::invalid_argument);

@@ -56,6 +56,12 @@ struct GeometricParams {
   double seed_level = 0.5;
   double merge_level = 1.3;
   int min_seed_cells = 4;  ///< Smaller seed regions are flooded by their neighbours.
+  /// A depth step between neighbouring cells larger than max_depth_step (metres) is a depth
+  /// jump at any depth. The z^2 threshold of depth_continuous allows 0.18 m at 3 m, the gap
+  /// between an object on a far shelf and the wall behind it; a structured-light sensor's noise
+  /// there is ~0.015 m per pixel. Nearer than sqrt(max_depth_step / depth_jump_at_1m) (1.7 m
+  /// with the defaults) it changes nothing (infinite: off).
+  double max_depth_step = 0.06;
 
   // Container insides. A component B joins its main neighbour A when A occludes B along their
   // border, B rests on the table (touches it at its own depth) along at most
@@ -153,6 +159,9 @@ struct GeometricParams {
   int hidden_reach = 2;
   double hidden_free_fraction = 0.5;
   double hidden_floor_band = 0.10;
+  /// (side cut) it stands on the floor (see floor_tol) and reaches the image's left or right
+  /// side: a desk leg, a panel or a chair of which the view holds only a slice (false: off);
+  bool floor_side_cut = true;
   /// (a strip) narrower than strip_width (metres, second principal axis) and longer than
   /// planar_length, planar or not: the front edge of a desk top or a shelf board.
   double strip_width = 0.06;
