@@ -65,6 +65,30 @@ std::optional<Eigen::Vector3d> estimate_up(const std::vector<PlaneFit>& planes, 
 
 namespace {
 
+// Steady-state frames allocate no cell masks: the masks and hulls of the previous frame's
+// supports and walls go back to the scratch (recycle), and new fits take them (reuse).
+void recycle(detail::SupportScratch& sc, PlaneFit& f) {
+  if (f.inliers.capacity() > 0) sc.spare_masks.push_back(std::move(f.inliers));
+  if (f.hull.capacity() > 0) sc.spare_hulls.push_back(std::move(f.hull));
+  f.inliers.clear();
+  f.hull.clear();
+}
+void reuse(detail::SupportScratch& sc, PlaneFit& f) {
+  if (f.inliers.capacity() == 0 && !sc.spare_masks.empty()) {
+    f.inliers = std::move(sc.spare_masks.back());
+    sc.spare_masks.pop_back();
+  }
+  if (f.hull.capacity() == 0 && !sc.spare_hulls.empty()) {
+    f.hull = std::move(sc.spare_hulls.back());
+    sc.spare_hulls.pop_back();
+  }
+}
+// `dst` = `src`, in storage from the scratch.
+void copy_fit(detail::SupportScratch& sc, const PlaneFit& src, PlaneFit& dst) {
+  reuse(sc, dst);
+  dst = src;  // copy assignment keeps the vectors' storage where it is large enough
+}
+
 // Plane n = up at height h with the given inliers: origin, axes, RMS and hull.
 void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Support& s, std::vector<Eigen::Vector2d>& pts) {
   s.height = h;
@@ -98,6 +122,7 @@ void finish(const OrganizedCloud& c, const Eigen::Vector3d& up, double h, Suppor
 void supports_at(const OrganizedCloud& c, const Eigen::Vector3d& up, double h0,
                  double min_area, detail::SupportScratch& sc, std::vector<Eigen::Vector2d>& pts,
                  std::vector<Support>& out) {
+  for (Support& x : out) recycle(sc, x.fit);
   out.clear();
   const std::vector<double>& area = sc.area;
   std::vector<std::uint8_t>& in = sc.in;  // All 0 on entry and on return.
@@ -160,6 +185,7 @@ void supports_at(const OrganizedCloud& c, const Eigen::Vector3d& up, double h0,
       }
     }
     if (s.area < min_area) continue;
+    reuse(sc, s.fit);
     s.fit.inliers.assign(c.size(), 0);
     for (const std::size_t i : cells) s.fit.inliers[i] = 1;
     finish(c, up, h, s, pts);
@@ -189,6 +215,8 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
   p.validate();
   out.found = out.from_imu = false;
   out.up = -Eigen::Vector3d::UnitY();
+  for (Support& x : out.supports) recycle(sc, x.fit);
+  for (PlaneFit& w : out.walls) recycle(sc, w);
   out.supports.clear();
   out.reference = 0;
   out.walls.clear();
@@ -317,7 +345,7 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
     if (primary_flat && !primary_used && std::abs(h - primary_h) < p.min_support_gap) {
       // The largest plane as fitted, one support (its own normal, inliers and hull).
       Support s;
-      s.fit = primary;
+      copy_fit(sc, primary, s.fit);
       s.height = primary_h;
       s.primary = primary_used = true;
       for (const std::size_t i : sc.cand_idx) s.area += primary.inliers[i] ? area[i] : 0.0;  // area = 0 elsewhere
@@ -328,14 +356,14 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
   }
   if (primary_flat && !primary_used) {  // the primary plane is a support even where the histogram missed it
     Support s;
-    s.fit = primary;
+    copy_fit(sc, primary, s.fit);
     s.height = primary_h;
     s.primary = true;
     for (std::size_t i = 0; i < c.size(); ++i) s.area += primary.inliers[i] ? cell_area(c, i, cell_angle) : 0.0;
     const auto near = [&](const Support& t) { return !t.primary && std::abs(t.height - primary_h) < p.min_support_gap; };
-    out.supports.erase(std::remove_if(out.supports.begin(), out.supports.end(),
-                                      near),
-                       out.supports.end());
+    const auto tail = std::remove_if(out.supports.begin(), out.supports.end(), near);
+    for (auto it = tail; it != out.supports.end(); ++it) recycle(sc, it->fit);
+    out.supports.erase(tail, out.supports.end());
     out.supports.push_back(std::move(s));
   }
   std::sort(out.supports.begin(), out.supports.end(), [](const Support& a, const Support& b) { return a.height < b.height; });
@@ -360,7 +388,10 @@ void detail::find_supports_into(const OrganizedCloud& c, const NormalCells& cell
       a += cell_area(c, i, cell_angle);
       if (a >= p.min_wall_area) break;
     }
-    if (a >= p.min_wall_area) out.walls.push_back(f);
+    if (a >= p.min_wall_area) {
+      out.walls.emplace_back();
+      copy_fit(sc, f, out.walls.back());
+    }
   }
 }
 

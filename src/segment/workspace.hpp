@@ -51,6 +51,8 @@ struct SupportScratch {
   std::vector<std::size_t> stack, order, cand_idx, cells, marked;
   std::vector<double> cand_h, cand_a, cand_tol;  ///< Height, area and tolerance per cand_idx entry.
   std::vector<Support> found;  ///< The patches at one histogram peak.
+  std::vector<std::vector<std::uint8_t>> spare_masks;  ///< Inlier masks for reuse (supports.cpp).
+  std::vector<std::vector<Eigen::Vector2d>> spare_hulls;
 };
 
 /// Buffers of make_table.
