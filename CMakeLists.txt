@@ -61,6 +61,12 @@ add_library(objrecon_warnings INTERFACE)
 target_compile_options(objrecon_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 
+# Shared libraries: a library's calls to its own exported functions may be inlined, as in a
+# static build (objrecon does not support interposing its own symbols).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)
+endif()
+
 # libFuzzer targets (fuzz/, scripts/fuzz): their own build folder, clang only; builds core, io and
 # the fuzz targets with -fsanitize=fuzzer-no-link,address,undefined, and nothing else.
 option(OBJRECON_FUZZ "Build only the libFuzzer targets of fuzz/ (clang)" OFF)
