@@ -57,7 +57,16 @@ void ReconstructParams::validate() const {
 FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
                                 const ReconstructParams& params) {
   FrameReconstruction out;
-  out.instances = LabelImage(frame.depth.width, frame.depth.height, 0);
+  reconstruct(frame, instances, params, out);
+  return out;
+}
+
+void reconstruct(const Frame& frame, const std::vector<Instance>& instances, const ReconstructParams& params,
+                 FrameReconstruction& out) {
+  out.vjtr_ms = out.bcc_ms = 0;
+  out.instances.width = frame.depth.width;
+  out.instances.height = frame.depth.height;
+  out.instances.data.assign(frame.depth.data.size(), 0);
   // Final masks; the earlier instance keeps overlapping pixels. An instance that loses no pixel
   // and has its tight box is used as given; the others are copied and trimmed.
   std::vector<const Instance*> owned;
@@ -99,6 +108,15 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
       }
     owned.push_back(m);
     owned_px.push_back(area);
+  }
+  if (out.objects.size() > owned.size()) out.objects.resize(owned.size());
+  for (ObjectReconstruction& o : out.objects) {  // fresh, but keeping the point buffers' capacity
+    std::vector<ObjectPoint> points = std::move(o.points), dropped = std::move(o.dropped);
+    points.clear();
+    dropped.clear();
+    o = ObjectReconstruction{};
+    o.points = std::move(points);
+    o.dropped = std::move(dropped);
   }
   out.objects.resize(owned.size());
   // Largest first, so that the threads finish together (each object's result has its own slot,
@@ -163,7 +181,6 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     }
   });
   out.bcc_ms = ms_since(t0);
-  return out;
 }
 
 ColorImage segmented_rgb(const Frame& frame, const LabelImage& instances) {

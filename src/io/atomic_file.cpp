@@ -81,6 +81,12 @@ void write_text_atomic(const fs::path& path, const std::string& text) {
 }
 
 std::string read_file_bytes(const fs::path& path) {
+  std::string bytes;
+  read_file_bytes(path, bytes);
+  return bytes;
+}
+
+void read_file_bytes(const fs::path& path, std::string& bytes) {
   std::error_code ec;
   const auto st = fs::status(path, ec);
   if (!fs::exists(st)) throw IoError(path.string() + ": file does not exist");
@@ -91,9 +97,8 @@ std::string read_file_bytes(const fs::path& path) {
   const std::streamoff size = in.tellg();
   if (size < 0) throw IoError(path.string() + ": cannot determine the file size");
   in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
+  bytes.resize(static_cast<std::size_t>(size));
   if (size > 0 && !in.read(bytes.data(), size)) throw IoError(path.string() + ": read failed");
-  return bytes;
 }
 
 }  // namespace objrecon::io

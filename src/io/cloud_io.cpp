@@ -139,10 +139,24 @@ void check_count(const fs::path& path, std::size_t n, std::size_t have, const In
 }  // namespace
 
 void write_ply(const fs::path& path, const std::vector<ObjectPoint>& points) {
-  std::string out = "ply\nformat binary_little_endian 1.0\nelement vertex " +
-                    std::to_string(points.size()) + "\n";
-  for (const Property& p : kProperties)
-    out += std::string("property ") + p.type + " " + p.name + "\n";
+  std::string out;
+  write_ply(path, points, out);
+}
+
+void write_ply(const fs::path& path, const std::vector<ObjectPoint>& points, std::string& out) {
+  out.assign("ply\nformat binary_little_endian 1.0\nelement vertex ");
+  char count[24];
+  const auto [end, ec] = std::to_chars(count, count + sizeof count, points.size());
+  (void)ec;  // 24 characters hold any size_t
+  out.append(count, end);
+  out += '\n';
+  for (const Property& p : kProperties) {
+    out += "property ";
+    out += p.type;
+    out += ' ';
+    out += p.name;
+    out += '\n';
+  }
   out += "end_header\n";
   const std::size_t header = out.size();
   out.resize(header + points.size() * kPlyRecordBytes);

@@ -56,24 +56,32 @@ class FolderSource final : public IndexedSource {
 
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
+    ImageReadBuffers buffers;
+    Frame f;
+    fill(index, buffers, f);
+    return f;
+  }
+  void read_into(std::size_t index, Frame& f) override { fill(index, buffers_, f); }
+
+ private:
+  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const {
     const Pair& p = pairs_[index];
-    Frame f = read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_,
-                        DepthEncoding::Uint16OrFloat32, limits_);
+    read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_, DepthEncoding::Uint16OrFloat32, limits_,
+              buffers, f);
     if (!f.color.same_size(cam_.width, cam_.height)) {
       throw IoError(p.color.string() + ": image is " + std::to_string(f.color.width) + "x" +
                     std::to_string(f.color.height) + " but " + cam_path_.string() + " is for " +
                     std::to_string(cam_.width) + "x" + std::to_string(cam_.height));
     }
-    return f;
   }
 
- private:
   fs::path dir_;
   std::vector<Pair> pairs_;
   CameraFile cam_;
   fs::path cam_path_;
   double depth_scale_;
   InputLimits limits_;
+  ImageReadBuffers buffers_;  ///< read_into's, reused from frame to frame
 };
 
 }  // namespace

@@ -40,13 +40,25 @@ std::vector<fs::path> list_files(const fs::path& dir) {
 Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
                 const Intrinsics& K, double depth_scale, DepthEncoding accepted,
                 const InputLimits& limits) {
+  ImageReadBuffers buffers;
   Frame frame;
+  read_rgbd(id, color, depth, K, depth_scale, accepted, limits, buffers, frame);
+  return frame;
+}
+
+void read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth, const Intrinsics& K,
+               double depth_scale, DepthEncoding accepted, const InputLimits& limits, ImageReadBuffers& buffers,
+               Frame& frame) {
+  frame.index = 0;
   frame.id = id;
-  frame.source = color.string();
+  frame.source = color.native();
   frame.intrinsics = K;
-  frame.color = read_color(color, limits);
-  frame.depth = read_depth(depth, depth_scale, accepted, limits);
-  if (frame.depth.same_size(frame.color)) return frame;
+  frame.gt_label.reset();
+  frame.gt_poses.clear();
+  frame.gravity.reset();
+  read_color(color, limits, buffers, frame.color);
+  read_depth(depth, depth_scale, accepted, limits, buffers, frame.depth);
+  if (frame.depth.same_size(frame.color)) return;
   throw IoError(depth.string() + ": depth is " + std::to_string(frame.depth.width) + "x" +
                 std::to_string(frame.depth.height) + " but colour " + frame.source + " is " +
                 std::to_string(frame.color.width) + "x" + std::to_string(frame.color.height));
@@ -66,6 +78,14 @@ std::optional<Frame> IndexedSource::next() {
   Frame f = read(i);
   f.index = i;
   return f;
+}
+
+bool IndexedSource::next_into(Frame& frame) {
+  if (pos_ >= count_) return false;
+  const std::size_t i = pos_++;
+  read_into(i, frame);
+  frame.index = i;
+  return true;
 }
 
 void IndexedSource::seek(std::size_t index) {

@@ -17,6 +17,27 @@
 #include "objrecon/io/frame_source.hpp"
 
 namespace objrecon::io {
+
+struct ImageReadBuffers::Impl {
+  std::string prefix, bytes;  ///< The file's first bytes (header probe), its whole content.
+  detail::PngScratch png;
+  detail::PngPixels pixels;
+};
+
+ImageReadBuffers::ImageReadBuffers() : impl_(std::make_unique<Impl>()) {}
+ImageReadBuffers::~ImageReadBuffers() = default;
+ImageReadBuffers::ImageReadBuffers(ImageReadBuffers&&) noexcept = default;
+ImageReadBuffers& ImageReadBuffers::operator=(ImageReadBuffers&&) noexcept = default;
+
+struct ImageWriteBuffers::Impl {
+  detail::PngEncodeScratch png;
+};
+
+ImageWriteBuffers::ImageWriteBuffers() : impl_(std::make_unique<Impl>()) {}
+ImageWriteBuffers::~ImageWriteBuffers() = default;
+ImageWriteBuffers::ImageWriteBuffers(ImageWriteBuffers&&) noexcept = default;
+ImageWriteBuffers& ImageWriteBuffers::operator=(ImageWriteBuffers&&) noexcept = default;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -57,15 +78,15 @@ void check_png_chunks(const fs::path& path, const std::string& bytes) {
   fail(path, "truncated PNG (no IEND chunk)");
 }
 
-/// The first `n` bytes of a file (fewer when it is shorter); "" when it cannot be opened (the
-/// whole-file read that follows reports why).
-std::string read_prefix(const fs::path& path, std::size_t n) {
+/// The first `n` bytes of a file (fewer when it is shorter) into `out`; "" when it cannot be
+/// opened (the whole-file read that follows reports why).
+void read_prefix(const fs::path& path, std::size_t n, std::string& out) {
   std::ifstream in(path, std::ios::binary);
-  std::string out(n, '\0');
-  if (!in) return {};
+  out.clear();
+  if (!in) return;
+  out.resize(n);
   in.read(out.data(), static_cast<std::streamsize>(n));
   out.resize(static_cast<std::size_t>(in.gcount()));
-  return out;
 }
 
 void check_dims(const fs::path& path, std::uint64_t w, std::uint64_t h, const InputLimits& lim) {
@@ -79,23 +100,24 @@ void check_dims(const fs::path& path, std::uint64_t w, std::uint64_t h, const In
 }
 
 /// A decoded image: cv::imdecode's layout (BGR for colour), or RGB when `rgb` (png_codec.hpp
-/// decoded it into `storage`, which then owns img's pixels).
+/// decoded it into the buffers' pixels, which then own img's pixels).
 struct Decoded {
   cv::Mat img;
   bool rgb = false;
-  std::vector<std::uint8_t> storage;
 };
 
 /// Decodes an image file. The bytes are read by us so that a missing file, an unreadable file and
 /// a corrupt file give distinct messages (and OpenCV never prints). The file size and, for the
 /// formats image_header.hpp knows, the width and height are checked against `lim` first. PNGs of
 /// the kinds png_codec.hpp knows are decoded there (no OpenCV imgcodecs); all others by OpenCV.
-Decoded decode(const fs::path& path, int flags, const InputLimits& lim) {
+Decoded decode(const fs::path& path, int flags, const InputLimits& lim, ImageReadBuffers::Impl& scratch) {
   check_file_size(path, lim.max_image_bytes, "image file", "max_image_bytes");
   constexpr std::size_t kHead = 64 * 1024;  // holds the header of every format probed
-  std::optional<detail::ImageDims> dims = detail::probe_image_dims(read_prefix(path, kHead));
+  read_prefix(path, kHead, scratch.prefix);
+  std::optional<detail::ImageDims> dims = detail::probe_image_dims(scratch.prefix);
   if (dims) check_dims(path, dims->width, dims->height, lim);
-  const std::string bytes = read_file_bytes(path);
+  read_file_bytes(path, scratch.bytes);
+  const std::string& bytes = scratch.bytes;
   if (bytes.empty()) fail(path, "file is empty");
   if (!dims && bytes.size() > kHead) {  // e.g. a JPEG whose frame header is further in
     dims = detail::probe_image_dims(bytes);
@@ -104,11 +126,11 @@ Decoded decode(const fs::path& path, int flags, const InputLimits& lim) {
   check_png_chunks(path, bytes);
   Decoded d;
   if (flags == cv::IMREAD_COLOR || flags == cv::IMREAD_UNCHANGED) {
-    if (auto px = detail::decode_png_simple(bytes, flags == cv::IMREAD_COLOR)) {
-      const int type = CV_MAKETYPE(px->bit_depth == 16 ? CV_16U : CV_8U, px->channels);
-      d.storage = std::move(px->data);
-      d.img = cv::Mat(px->height, px->width, type, d.storage.data());
-      d.rgb = px->channels == 3;
+    detail::PngPixels& px = scratch.pixels;
+    if (detail::decode_png_into(bytes, flags == cv::IMREAD_COLOR, detail::PngInflate::Fastest, scratch.png, px)) {
+      const int type = CV_MAKETYPE(px.bit_depth == 16 ? CV_16U : CV_8U, px.channels);
+      d.img = cv::Mat(px.height, px.width, type, px.data.data());
+      d.rgb = px.channels == 3;
     }
   }
   if (d.img.empty()) {
@@ -123,6 +145,14 @@ Decoded decode(const fs::path& path, int flags, const InputLimits& lim) {
 template <typename T>
 cv::Mat wrap(Image<T>& img, int type) {
   return cv::Mat(img.height, img.width, type, img.data.data());
+}
+
+/// Gives `img` the size w x h, keeping its buffer's capacity (the pixels are overwritten next).
+template <typename T>
+void reshape(Image<T>& img, int w, int h) {
+  img.width = w;
+  img.height = h;
+  img.data.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
 }
 
 void encode_and_write(const fs::path& path, const cv::Mat& img, const std::vector<int>& params) {
@@ -154,28 +184,45 @@ LabelImage to_labels(const fs::path& path, const cv::Mat& m, bool allow8) {
 void load_image_codecs() { detail::load_codecs(); }
 
 ColorImage read_color(const fs::path& path, const InputLimits& limits) {
-  const Decoded d = decode(path, cv::IMREAD_COLOR, limits);
+  ImageReadBuffers buffers;
+  ColorImage out;
+  read_color(path, limits, buffers, out);
+  return out;
+}
+
+void read_color(const fs::path& path, const InputLimits& limits, ImageReadBuffers& buffers, ColorImage& out) {
+  const Decoded d = decode(path, cv::IMREAD_COLOR, limits, buffers.impl());
   const cv::Mat& m = d.img;
   if (m.type() != CV_8UC3) fail(path, "expected an 8-bit colour image, got " + type_name(m));
-  ColorImage out(m.cols, m.rows);
+  reshape(out, m.cols, m.rows);
   cv::Mat dst = wrap(out, CV_8UC3);
   if (d.rgb) m.copyTo(dst);
   else cv::cvtColor(m, dst, cv::COLOR_BGR2RGB);  // one pass, into our buffer
-  return out;
 }
 
 DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted,
                       const InputLimits& limits) {
+  ImageReadBuffers buffers;
+  DepthImage out;
+  read_depth(path, scale, accepted, limits, buffers, out);
+  return out;
+}
+
+void read_depth(const fs::path& path, double scale, DepthEncoding accepted, const InputLimits& limits,
+                ImageReadBuffers& buffers, DepthImage& out) {
   if (!(std::isfinite(scale) && scale > 0)) {
     throw std::invalid_argument("read_depth: depth scale must be finite and positive");
   }
-  const Decoded d = decode(path, cv::IMREAD_UNCHANGED, limits);
+  const Decoded d = decode(path, cv::IMREAD_UNCHANGED, limits, buffers.impl());
   const cv::Mat& m = d.img;
   const bool allow_float = accepted == DepthEncoding::Uint16OrFloat32;
-  const std::string expected = allow_float ? "16-bit unsigned or 32-bit float" : "16-bit unsigned";
-  if (m.channels() != 1)
-    fail(path, "depth must be a single-channel " + expected + " image, got " + type_name(m));
-  DepthImage out(m.cols, m.rows);
+  if (m.channels() != 1 || (m.type() != CV_16UC1 && !(allow_float && m.type() == CV_32FC1))) {
+    const std::string expected = allow_float ? "16-bit unsigned or 32-bit float" : "16-bit unsigned";
+    if (m.channels() != 1)
+      fail(path, "depth must be a single-channel " + expected + " image, got " + type_name(m));
+    fail(path, "depth must be " + expected + ", got " + type_name(m));
+  }
+  reshape(out, m.cols, m.rows);
   cv::Mat dst = wrap(out, CV_32FC1);
   if (m.type() == CV_16UC1) {
     m.convertTo(dst, CV_32F, 1.0 / scale);
@@ -186,23 +233,29 @@ DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted
       for (int u = 0; u < m.cols; ++u)
         row[u] = (std::isfinite(src[u]) && src[u] > 0.0f) ? src[u] : 0.0f;
     }
-  } else {
-    fail(path, "depth must be " + expected + ", got " + type_name(m));
   }
-  return out;
 }
 
 LabelImage read_label_png(const fs::path& path, const InputLimits& limits) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits).img, true);
+  ImageReadBuffers buffers;
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits, buffers.impl()).img, true);
 }
 
 LabelImage read_label_png16(const fs::path& path, const InputLimits& limits) {
-  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits).img, false);
+  ImageReadBuffers buffers;
+  return to_labels(path, decode(path, cv::IMREAD_UNCHANGED, limits, buffers.impl()).img, false);
 }
 
 void write_label_png16(const fs::path& path, const LabelImage& labels) {
   if (labels.empty()) fail(path, "refusing to write an empty label image");
   write_png_gray(path, labels.data.data(), labels.width, labels.height, 16);
+}
+
+void write_label_png16(const fs::path& path, const LabelImage& labels, ImageWriteBuffers& buffers) {
+  if (labels.empty()) fail(path, "refusing to write an empty label image");
+  const std::vector<unsigned char>& buf =
+      detail::encode_png_gray(labels.data.data(), labels.width, labels.height, 16, 1, buffers.impl().png);
+  write_bytes_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
 void write_label_png8(const fs::path& path, const LabelImage& labels) {

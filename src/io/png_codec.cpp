@@ -6,6 +6,7 @@
 #include <cstring>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -205,72 +206,80 @@ bool chunk_crc_ok(const unsigned char* chunk, std::uint32_t len) {
 bool png_fast_inflate_available() { return Libdeflate::get().available(); }
 
 std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb, PngInflate how) {
+  PngScratch scratch;
+  PngPixels px;
+  if (!decode_png_into(bytes, rgb, how, scratch, px)) return std::nullopt;
+  return px;
+}
+
+bool decode_png_into(std::string_view bytes, bool rgb, PngInflate how, PngScratch& scratch, PngPixels& px) {
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t n = bytes.size();
-  if (n < 8 + 25 || std::memcmp(b, kSignature, 8) != 0) return std::nullopt;
+  if (n < 8 + 25 || std::memcmp(b, kSignature, 8) != 0) return false;
   // IHDR first (PNG spec 11.2.2).
   if (be32(b + 8) != 13 || std::memcmp(b + 12, "IHDR", 4) != 0 || !chunk_crc_ok(b + 8, 13))
-    return std::nullopt;
+    return false;
   const unsigned char* h = b + 16;
   const std::uint32_t width = be32(h), height = be32(h + 4);
   const int depth = h[8], colour = h[9];
-  if (width == 0 || height == 0 || width > 0x7fffffffu || height > 0x7fffffffu) return std::nullopt;
-  if (h[10] != 0 || h[11] != 0 || h[12] != 0) return std::nullopt;  // deflate, filter 0, no interlace
+  if (width == 0 || height == 0 || width > 0x7fffffffu || height > 0x7fffffffu) return false;
+  if (h[10] != 0 || h[11] != 0 || h[12] != 0) return false;  // deflate, filter 0, no interlace
   int channels = 0;
   if (!rgb && colour == 0 && (depth == 8 || depth == 16)) channels = 1;
   else if (rgb && colour == 2 && depth == 8) channels = 3;
-  else return std::nullopt;
+  else return false;
   const std::size_t bpp = static_cast<std::size_t>(channels) * static_cast<std::size_t>(depth / 8);
   const std::size_t rb = bpp * width;
   const std::uint64_t raw_size = std::uint64_t{height} * (rb + 1);
-  if (raw_size > std::numeric_limits<uInt>::max() / 2) return std::nullopt;
+  if (raw_size > std::numeric_limits<uInt>::max() / 2) return false;
 
   // Not zero-filled: inflate writes every byte before it is read (complete() below).
-  const std::unique_ptr<unsigned char[]> raw(new unsigned char[static_cast<std::size_t>(raw_size)]);
+  std::vector<unsigned char>& raw = scratch.raw;
+  raw.resize(static_cast<std::size_t>(raw_size));  // capacity kept from the last frame
   const Libdeflate& fast = Libdeflate::get();
   const bool use_fast = how == PngInflate::Fastest && fast.available();
-  std::vector<unsigned char> stream;  // the IDAT data in one piece, for libdeflate
+  std::vector<unsigned char>& stream = scratch.stream;  // the IDAT data in one piece, for libdeflate
+  stream.clear();
   if (use_fast) stream.reserve(n);
-  Inflater inf;
-  inf.start(raw.get(), static_cast<std::size_t>(raw_size));
+  std::optional<Inflater> inf;  // zlib's state only where it inflates
+  if (!use_fast) inf.emplace().start(raw.data(), static_cast<std::size_t>(raw_size));
   bool seen_idat = false, idat_done = false;
   std::size_t pos = 33;
   for (;;) {
-    if (n - pos < 12) return std::nullopt;  // truncated: no IEND
+    if (n - pos < 12) return false;  // truncated: no IEND
     const unsigned char* c = b + pos;
     const std::uint32_t len = be32(c);
-    if (len > 0x7fffffffu || len > n - pos - 12) return std::nullopt;
+    if (len > 0x7fffffffu || len > n - pos - 12) return false;
     const unsigned char* type = c + 4;
     if (!is_letter(type[0]) || !is_letter(type[1]) || !is_letter(type[2]) || !is_letter(type[3]))
-      return std::nullopt;
+      return false;
     const bool idat = std::memcmp(type, "IDAT", 4) == 0;
     if (idat) {
-      if (idat_done || !chunk_crc_ok(c, len)) return std::nullopt;
+      if (idat_done || !chunk_crc_ok(c, len)) return false;
       if (use_fast) stream.insert(stream.end(), c + 8, c + 8 + len);
-      else if (!inf.feed(c + 8, len)) return std::nullopt;
+      else if (!inf->feed(c + 8, len)) return false;
       seen_idat = true;
     } else {
       if (seen_idat) idat_done = true;
       if (std::memcmp(type, "IEND", 4) == 0) {
-        if (!chunk_crc_ok(c, len)) return std::nullopt;
+        if (!chunk_crc_ok(c, len)) return false;
         break;
       }
-      if (!(type[0] & 0x20) || !harmless_ancillary(type)) return std::nullopt;  // critical or unknown
+      if (!(type[0] & 0x20) || !harmless_ancillary(type)) return false;  // critical or unknown
     }
     pos += 12 + len;
   }
-  if (!seen_idat) return std::nullopt;
-  if (use_fast ? !fast.inflate_exact(stream.data(), stream.size(), raw.get(), static_cast<std::size_t>(raw_size))
-               : !inf.complete())
-    return std::nullopt;
+  if (!seen_idat) return false;
+  if (use_fast ? !fast.inflate_exact(stream.data(), stream.size(), raw.data(), static_cast<std::size_t>(raw_size))
+               : !inf->complete())
+    return false;
 
-  PngPixels px;
   px.width = static_cast<int>(width);
   px.height = static_cast<int>(height);
   px.channels = channels;
   px.bit_depth = depth;
   px.data.resize(rb * height);
-  if (!unfilter(raw.get(), px.data.data(), rb, height, bpp)) return std::nullopt;
+  if (!unfilter(raw.data(), px.data.data(), rb, height, bpp)) return false;
   if (depth == 16) {  // big-endian samples -> the machine's order
     const std::uint16_t probe = 1;
     unsigned char first = 0;
@@ -285,11 +294,33 @@ std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb, Png
       }
     }
   }
-  return px;
+  return true;
 }
+
+struct PngEncodeScratch::Deflater {
+  z_stream zs{};
+  int level = -1;
+  explicit Deflater(int lv) : level(lv) {
+    if (deflateInit2(&zs, level, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK)
+      throw std::runtime_error("encode_png_gray: zlib failed");
+  }
+  ~Deflater() { deflateEnd(&zs); }
+  Deflater(const Deflater&) = delete;
+  Deflater& operator=(const Deflater&) = delete;
+};
+
+PngEncodeScratch::PngEncodeScratch() = default;
+PngEncodeScratch::~PngEncodeScratch() = default;
 
 std::vector<unsigned char> encode_png_gray(const void* data, int width, int height, int bit_depth,
                                            int level) {
+  PngEncodeScratch scratch;
+  encode_png_gray(data, width, height, bit_depth, level, scratch);
+  return std::move(scratch.out);
+}
+
+const std::vector<unsigned char>& encode_png_gray(const void* data, int width, int height, int bit_depth,
+                                                  int level, PngEncodeScratch& scratch) {
   if (width <= 0 || height <= 0 || (bit_depth != 8 && bit_depth != 16) || level < 0 || level > 9)
     throw std::invalid_argument("encode_png_gray: bad size, bit depth or level");
   const std::size_t bps = static_cast<std::size_t>(bit_depth / 8);
@@ -299,9 +330,11 @@ std::vector<unsigned char> encode_png_gray(const void* data, int width, int heig
     throw std::invalid_argument("encode_png_gray: image too large");
   // Filter Sub on every row: runs of one label become runs of zero bytes, which zlib's
   // run-length strategy (distance-1 matches only, no hash chains) compresses fast and small.
-  std::vector<unsigned char> raw(raw_size);
+  std::vector<unsigned char>& raw = scratch.raw;  // every byte written below
+  raw.resize(raw_size);
   const auto* src = static_cast<const unsigned char*>(data);
-  std::vector<unsigned char> row(rb);
+  std::vector<unsigned char>& row = scratch.row;
+  row.resize(rb);
   for (std::size_t y = 0; y < static_cast<std::size_t>(height); ++y) {
     unsigned char* d = raw.data() + y * (rb + 1);
     d[0] = 1;  // filter Sub
@@ -318,22 +351,31 @@ std::vector<unsigned char> encode_png_gray(const void* data, int width, int heig
     for (std::size_t i = bps; i < rb; ++i) d[1 + i] = static_cast<unsigned char>(row[i] - row[i - bps]);
   }
   uLongf zlen = compressBound(static_cast<uLong>(raw_size));
-  std::vector<unsigned char> z(zlen);
+  std::vector<unsigned char>& z = scratch.z;
+  z.resize(zlen);
   {
-    z_stream zs{};
-    if (deflateInit2(&zs, level, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK)
+    if (!scratch.deflater || scratch.deflater->level != level) {
+      scratch.deflater.reset();
+      scratch.deflater = std::make_unique<PngEncodeScratch::Deflater>(level);
+    } else if (deflateReset(&scratch.deflater->zs) != Z_OK) {
+      scratch.deflater.reset();
       throw std::runtime_error("encode_png_gray: zlib failed");
+    }
+    z_stream& zs = scratch.deflater->zs;
     zs.next_in = raw.data();
     zs.avail_in = static_cast<uInt>(raw_size);
     zs.next_out = z.data();
     zs.avail_out = static_cast<uInt>(zlen);
     const int r = deflate(&zs, Z_FINISH);
     zlen = zs.total_out;
-    deflateEnd(&zs);
-    if (r != Z_STREAM_END) throw std::runtime_error("encode_png_gray: zlib failed");
+    if (r != Z_STREAM_END) {
+      scratch.deflater.reset();
+      throw std::runtime_error("encode_png_gray: zlib failed");
+    }
   }
 
-  std::vector<unsigned char> out(kSignature, kSignature + 8);
+  std::vector<unsigned char>& out = scratch.out;
+  out.assign(kSignature, kSignature + 8);
   out.reserve(8 + 25 + 12 + zlen + 12);
   auto put32 = [&](std::uint32_t x) {
     for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<unsigned char>(x >> s));

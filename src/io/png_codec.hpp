@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -35,6 +36,16 @@ enum class PngInflate {
 [[nodiscard]] std::optional<PngPixels> decode_png_simple(std::string_view bytes, bool rgb,
                                                          PngInflate how = PngInflate::Fastest);
 
+/// Buffers decode_png_into reuses from call to call (the filtered rows, the IDAT data), so that
+/// frames of one size decode without allocating once the first is done.
+struct PngScratch {
+  std::vector<unsigned char> raw, stream;
+};
+/// decode_png_simple into `out` (its data's capacity reused), with `scratch`'s buffers; false
+/// where decode_png_simple gives std::nullopt (out is then unspecified).
+[[nodiscard]] bool decode_png_into(std::string_view bytes, bool rgb, PngInflate how, PngScratch& scratch,
+                                   PngPixels& out);
+
 /// Whether PngInflate::Fastest finds libdeflate (libdeflate.so.0) on this machine.
 [[nodiscard]] bool png_fast_inflate_available();
 
@@ -44,5 +55,20 @@ enum class PngInflate {
 /// Throws std::invalid_argument for a bad size, depth or level.
 [[nodiscard]] std::vector<unsigned char> encode_png_gray(const void* data, int width, int height,
                                                          int bit_depth, int level);
+
+/// What encode_png_gray reuses from image to image: its buffers and zlib's state (reset, not
+/// freed, between images; the output is the same as with a fresh one).
+struct PngEncodeScratch {
+  PngEncodeScratch();
+  ~PngEncodeScratch();
+  PngEncodeScratch(const PngEncodeScratch&) = delete;
+  PngEncodeScratch& operator=(const PngEncodeScratch&) = delete;
+  std::vector<unsigned char> raw, row, z, out;
+  struct Deflater;
+  std::unique_ptr<Deflater> deflater;
+};
+/// encode_png_gray with `scratch`; the PNG is scratch.out (valid until its next use).
+const std::vector<unsigned char>& encode_png_gray(const void* data, int width, int height, int bit_depth,
+                                                  int level, PngEncodeScratch& scratch);
 
 }  // namespace objrecon::io::detail

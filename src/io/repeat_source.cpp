@@ -21,6 +21,15 @@ class RepeatSource final : public FrameSource {
     f->index = at;
     return f;
   }
+  [[nodiscard]] bool next_into(Frame& frame) override {
+    if (pos_ >= n_ * times_) return false;
+    if (pos_ % n_ == 0) rec_->seek(0);
+    const std::size_t at = pos_++;
+    if (!rec_->next_into(frame))
+      throw IoError(rec_->description() + ": ended after fewer frames than its size() (repeat)");
+    frame.index = at;
+    return true;
+  }
   void seek(std::size_t index) override {
     if (index > n_ * times_)
       throw std::out_of_range("seek(" + std::to_string(index) + ") beyond the " +

@@ -29,6 +29,10 @@ void require_file(const fs::path& file, const std::string& what);
 [[nodiscard]] Frame read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth,
                               const Intrinsics& K, double depth_scale, DepthEncoding accepted,
                               const InputLimits& limits);
+/// read_rgbd into `frame` (every field reset; the image buffers and `buffers` reused).
+void read_rgbd(const std::string& id, const fs::path& color, const fs::path& depth, const Intrinsics& K,
+               double depth_scale, DepthEncoding accepted, const InputLimits& limits, ImageReadBuffers& buffers,
+               Frame& frame);
 /// Throws IoError naming the file when frame.intrinsics fail Intrinsics::validate.
 void require_valid(const Intrinsics& K, const fs::path& origin);
 
@@ -38,11 +42,14 @@ class IndexedSource : public FrameSource {
   explicit IndexedSource(std::size_t count) : count_(count) {}
   [[nodiscard]] std::optional<std::size_t> size() const final { return count_; }
   [[nodiscard]] std::optional<Frame> next() final;
+  [[nodiscard]] bool next_into(Frame& frame) final;
   void seek(std::size_t index) final;
 
  protected:
   /// Reads frame `index` < size(); need not set Frame::index.
   [[nodiscard]] virtual Frame read(std::size_t index) const = 0;
+  /// read() into `frame`, reusing its buffers where the source can (default: read()).
+  virtual void read_into(std::size_t index, Frame& frame) { frame = read(index); }
 
  private:
   std::size_t count_;

@@ -55,6 +55,15 @@ class YcbvSource final : public IndexedSource {
 
  protected:
   [[nodiscard]] Frame read(std::size_t index) const override {
+    ImageReadBuffers buffers;
+    Frame f;
+    fill(index, buffers, f);
+    return f;
+  }
+  void read_into(std::size_t index, Frame& f) override { fill(index, buffers_, f); }
+
+ private:
+  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const {
     const std::string& stem = stems_[index];
     const fs::path color = scene_ / (stem + kColorSuffix);
     const fs::path depth = scene_ / (stem + "-depth.png");
@@ -64,8 +73,7 @@ class YcbvSource final : public IndexedSource {
     require_file(meta_path, "meta file");
 
     const YcbvMeta meta = read_ycbv_meta(meta_path, limits_);
-    Frame f = read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth,
-                        DepthEncoding::Uint16, limits_);
+    read_rgbd(stem, color, depth, meta.intrinsics, meta.factor_depth, DepthEncoding::Uint16, limits_, buffers, f);
     std::error_code ec;
     if (read_labels_ && fs::exists(label, ec)) {
       f.gt_label = read_label_png(label, limits_);
@@ -83,16 +91,15 @@ class YcbvSource final : public IndexedSource {
       }
     }
     f.gt_poses = meta.poses;
-    return f;
   }
 
- private:
   fs::path scene_;
   std::vector<std::string> stems_;
   InputLimits limits_;
   bool read_labels_;
   std::optional<fs::path> models_;
   std::vector<std::string> names_;
+  ImageReadBuffers buffers_;  ///< read_into's, reused from frame to frame
 };
 
 }  // namespace

@@ -52,6 +52,23 @@ class Channel {
     not_full_.notify_one();
     return v;
   }
+  /// The front item when there is one; never waits.
+  std::optional<T> try_pop() {
+    std::lock_guard<std::mutex> lk(m_);
+    if (q_.empty()) return std::nullopt;
+    T v = std::move(q_.front());
+    q_.pop_front();
+    not_full_.notify_one();
+    return v;
+  }
+  /// push() when there is room and the channel is open; never waits (false: `v` is dropped).
+  bool try_push(T v) {
+    std::lock_guard<std::mutex> lk(m_);
+    if (closed_ || q_.size() >= cap_) return false;
+    q_.push_back(std::move(v));
+    not_empty_.notify_one();
+    return true;
+  }
   void close() {
     std::lock_guard<std::mutex> lk(m_);
     closed_ = true;
@@ -257,6 +274,16 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
                                      options.max_frames ? options.max_frames : SIZE_MAX);
   Channel<ReadItem> to_compute(options.queue_depth);
   Channel<WriteItem> to_write(options.queue_depth);
+  // Frames go round: the reader fills one from `spare`, the compute stage gives it back once the
+  // frame is reconstructed, so that a recording's frames reuse the same few image buffers (the
+  // heap's high-water mark is reached in the first frames). As many as can be in flight: one
+  // being read, queue_depth queued, one being computed.
+  const std::size_t n_frames = options.queue_depth + 2;
+  Channel<Frame> spare(n_frames);
+  for (std::size_t k = 0; k < n_frames; ++k) (void)spare.push(Frame{});
+  // The same for the reconstructions: the writer gives them back once written (at most as many as
+  // frames are in flight; compute makes a new one when none is spare).
+  Channel<FrameReconstruction> spare_recs(n_frames);
   ErrorSlot error;
   RunSummary sum;
   std::mutex sum_m;
@@ -267,9 +294,10 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     lower_priority(options.io_nice);
     try {
       for (std::size_t n = 0; options.max_frames == 0 || n < options.max_frames; ++n) {
-        const auto t0 = Clock::now();
-        std::optional<Frame> f = source.next();
+        std::optional<Frame> f = spare.pop();
         if (!f) break;
+        const auto t0 = Clock::now();
+        if (!source.next_into(*f)) break;
         ReadItem item{std::move(*f), {}, {}};
         item.t.read = ms_since(t0);
         if (write && options.resume) item.done = completed_frame(options.out_dir, item.frame.id, options.export_format);
@@ -279,10 +307,15 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
       error.set(std::current_exception());
     }
     to_compute.close();
+    spare.close();
   });
   std::thread writer([&] {
     lower_priority(options.io_nice);
     try {
+      // Reused from frame to frame: the frame's points, the PLY's bytes, the PNG encoder's buffers.
+      std::vector<ObjectPoint> pts;
+      std::string ply_bytes;
+      io::ImageWriteBuffers png;
       while (auto item = to_write.pop()) {
         const auto t0 = Clock::now();
         if (item->done) {
@@ -300,11 +333,11 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         }
         if (write) {
           std::filesystem::create_directories(options.out_dir);  // once there is something to write
-          std::vector<ObjectPoint> pts;
+          pts.clear();
           for (const auto& o : item->rec.objects) pts.insert(pts.end(), o.points.begin(), o.points.end());
           const std::string& id = item->frame.id;
-          io::write_ply(options.out_dir / (id + ".ply"), pts);
-          io::write_label_png16(options.out_dir / (id + "-instances.png"), item->rec.instances);
+          io::write_ply(options.out_dir / (id + ".ply"), pts, ply_bytes);
+          io::write_label_png16(options.out_dir / (id + "-instances.png"), item->rec.instances, png);
           if (options.export_format != ExportFormat::None) {
             const auto dir = options.out_dir / "objects";
             std::filesystem::create_directories(dir);
@@ -331,6 +364,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
           }
           done = sum.per_frame.size();
         }
+        (void)spare_recs.try_push(std::move(item->rec));
         if (progress) progress(done, total);
       }
     } catch (...) {
@@ -346,7 +380,9 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     std::vector<Instance> inst;
     while (auto item = to_compute.pop()) {
       if (item->done) {
-        if (!to_write.push(WriteItem{FrameHeader::of(item->frame), {}, item->t, item->done})) break;
+        WriteItem out{FrameHeader::of(item->frame), {}, item->t, item->done};
+        (void)spare.push(std::move(item->frame));
+        if (!to_write.push(std::move(out))) break;
         continue;
       }
       auto t0 = Clock::now();
@@ -355,7 +391,8 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         carried = options.carry_masks(item->frame, inst);
       if (!carried) segmenter.segment_into(item->frame, workspace.get(), inst);
       item->t.segment = ms_since(t0);
-      FrameReconstruction rec = reconstruct(item->frame, inst, options.recon);
+      FrameReconstruction rec = spare_recs.try_pop().value_or(FrameReconstruction{});
+      reconstruct(item->frame, inst, options.recon, rec);
       item->t.vjtr = rec.vjtr_ms;
       item->t.bcc_drop = rec.bcc_ms;
       if (options.on_frame) {
@@ -364,13 +401,14 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         item->t.fuse = ms_since(t0);
       }
       WriteItem out{FrameHeader::of(item->frame), std::move(rec), item->t, {}, carried};
-      item.reset();  // the frame's images are freed here, not after the write
+      (void)spare.push(std::move(item->frame));  // back to the reader now, not after the write
       if (!to_write.push(std::move(out))) break;
     }
   } catch (...) {
     error.set(std::current_exception());
     to_compute.close();
   }
+  spare.close();
   to_write.close();
   reader.join();
   writer.join();

@@ -27,3 +27,5 @@ if(TARGET objrecon)
 endif()
 objrecon_add_test(test_fusion_run SOURCES test_fusion_run.cpp LIBS objrecon::pipeline objrecon::eval objrecon::synth objrecon::segment nlohmann_json::nlohmann_json)
 objrecon_add_test(test_segment_every SOURCES test_segment_every.cpp LIBS objrecon::pipeline objrecon::eval objrecon::synth objrecon::segment nlohmann_json::nlohmann_json)
+# Steady-state frames of run allocate no large heap blocks (a counting operator new of its own).
+objrecon_add_test(test_steady_alloc SOURCES test_steady_alloc.cpp LIBS objrecon::pipeline objrecon::synth objrecon::segment)

@@ -17,5 +17,7 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
 
 /// The whole content of a file. Throws IoError naming `path` when it is missing or unreadable.
 [[nodiscard]] std::string read_file_bytes(const std::filesystem::path& path);
+/// The same into `out`, whose capacity is reused (no allocation when the file fits it).
+void read_file_bytes(const std::filesystem::path& path, std::string& out);
 
 }  // namespace objrecon::io

@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "objrecon/core/types.hpp"
@@ -32,6 +33,8 @@ inline constexpr std::size_t kPlyRecordBytes = 23;
 
 /// Writes `points` in the layout above, atomically. Throws IoError naming `path`.
 void write_ply(const std::filesystem::path& path, const std::vector<ObjectPoint>& points);
+/// write_ply with `buffer` for the file's bytes, whose capacity is reused from call to call.
+void write_ply(const std::filesystem::path& path, const std::vector<ObjectPoint>& points, std::string& buffer);
 
 /// Writes `points` as a binary PCD v0.7 file (PCL's format), atomically: fields x y z (F4),
 /// rgb (packed F4, as PCL writes it), u v instance class_id (U2). Throws IoError naming `path`.

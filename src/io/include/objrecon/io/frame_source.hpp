@@ -58,6 +58,15 @@ class FrameSource {
   /// The next frame, or std::nullopt at the end. Throws IoError on bad input; the read position
   /// still moves past that frame, so a caller may report it and go on.
   [[nodiscard]] virtual std::optional<Frame> next() = 0;
+  /// next() into `frame`, whose image buffers a source may reuse (the recordings do: a frame of
+  /// the size of the last one then allocates no pixels); false at the end (frame unspecified).
+  /// Every field of the frame is set as next() sets it.
+  [[nodiscard]] virtual bool next_into(Frame& frame) {
+    std::optional<Frame> f = next();
+    if (!f) return false;
+    frame = std::move(*f);
+    return true;
+  }
   /// Moves the read position of a recording (index == size() means "at the end"); throws
   /// std::out_of_range beyond that and std::logic_error on a live source.
   virtual void seek(std::size_t index) = 0;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 
 #include "objrecon/core/types.hpp"
 #include "objrecon/io/input_limits.hpp"
@@ -37,6 +38,29 @@ void load_image_codecs();
                                     DepthEncoding accepted = DepthEncoding::Uint16,
                                     const InputLimits& limits = {});
 
+/// What the readers below reuse from call to call: the file's bytes and the decoded pixels (PNGs
+/// of png_codec.hpp). A source that reads frames of one size with one of these allocates those
+/// buffers once. Not thread-safe: one per thread.
+class ImageReadBuffers {
+ public:
+  ImageReadBuffers();
+  ~ImageReadBuffers();
+  ImageReadBuffers(ImageReadBuffers&&) noexcept;
+  ImageReadBuffers& operator=(ImageReadBuffers&&) noexcept;
+  struct Impl;
+  [[nodiscard]] Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// read_color into `out`, reusing its pixel buffer and `buffers` (same result, same errors).
+void read_color(const std::filesystem::path& path, const InputLimits& limits, ImageReadBuffers& buffers,
+                ColorImage& out);
+/// read_depth into `out`, reusing its pixel buffer and `buffers` (same result, same errors).
+void read_depth(const std::filesystem::path& path, double scale, DepthEncoding accepted,
+                const InputLimits& limits, ImageReadBuffers& buffers, DepthImage& out);
+
 /// Reads a single-channel 8- or 16-bit label image.
 [[nodiscard]] LabelImage read_label_png(const std::filesystem::path& path,
                                         const InputLimits& limits = {});
@@ -46,6 +70,22 @@ void load_image_codecs();
 
 /// Writes a 16-bit grey PNG with fast (level 1) compression.
 void write_label_png16(const std::filesystem::path& path, const LabelImage& labels);
+/// What write_label_png16 reuses from image to image (the encoder's buffers and zlib's state).
+/// Not thread-safe: one per thread.
+class ImageWriteBuffers {
+ public:
+  ImageWriteBuffers();
+  ~ImageWriteBuffers();
+  ImageWriteBuffers(ImageWriteBuffers&&) noexcept;
+  ImageWriteBuffers& operator=(ImageWriteBuffers&&) noexcept;
+  struct Impl;
+  [[nodiscard]] Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+/// write_label_png16 with `buffers` (the same file).
+void write_label_png16(const std::filesystem::path& path, const LabelImage& labels, ImageWriteBuffers& buffers);
 /// Writes an 8-bit grey PNG with fast (level 1) compression; a label over 255 is an IoError.
 void write_label_png8(const std::filesystem::path& path, const LabelImage& labels);
 /// Writes an 8-bit RGB PNG (default compression).

@@ -1,0 +1,112 @@
+// Steady-state frames of pipeline::run allocate no large heap blocks: the frames' images, the
+// decoders' and encoders' buffers, the instance images and the point buffers go round in pools
+// (runner.cpp), so the heap's high-water mark is reached in the first frames (scripts/soak measures
+// the resident memory of 10,000 frames; this test counts the allocations themselves).
+//
+// This executable replaces the global operator new (C++ allocations only; zlib's and
+// libdeflate's own malloc calls are not seen) and counts, between two frames written after the
+// warm-up, the calls and the calls of at least kLarge bytes.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "objrecon/io/frame_source.hpp"
+#include "objrecon/io/repeat_source.hpp"
+#include "objrecon/pipeline/runner.hpp"
+#include "objrecon/segment/geometric.hpp"
+#include "objrecon/synth/frame.hpp"
+#include "objrecon/synth/generate.hpp"
+#include "temp_dir.hpp"
+
+namespace {
+
+constexpr std::size_t kLarge = 64 * 1024;  // a 640x480 image is 0.3-1.2 MB, its rows 1-4 kB
+constexpr double kMaxLargePerFrame = 0.0;  // tolerance, calls of >= kLarge bytes per frame
+
+std::atomic<bool> g_counting{false};
+std::atomic<std::size_t> g_calls{0}, g_large{0};
+
+void* counted(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) {
+    g_calls.fetch_add(1, std::memory_order_relaxed);
+    if (n >= kLarge) g_large.fetch_add(1, std::memory_order_relaxed);
+  }
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+
+}  // namespace
+
+void* operator new(std::size_t n) { return counted(n); }
+void* operator new[](std::size_t n) { return counted(n); }
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return counted(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n, const std::nothrow_t& t) noexcept { return operator new(n, t); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace objrecon {
+namespace {
+
+TEST(SteadyAlloc, RunsFramesWithoutLargeHeapAllocationsAfterWarmUp) {
+  testing::TempDir tmp;
+  // The soak's recording (scripts/soak): 10 frames, 640x480, 4 objects, seed 7, orbit.
+  synth::SynthParams sp;
+  sp.out_dir = tmp.path() / "scene";
+  sp.scene.objects = 4;
+  sp.scene.frames = 10;
+  sp.scene.seed = 7;
+  sp.scene.motion = synth::Motion::Orbit;
+  sp.sensor.kind = synth::parse_sensor("xtion");
+  sp.threads = 2;
+  (void)synth::generate(sp);
+
+  io::SourceOptions so;
+  so.path = sp.out_dir;
+  so.read_labels = false;  // as objrecon run reads it for the geometric segmenter
+  auto source = io::repeat_source(io::open_source(so), 6);
+  segment::GeometricParams gp;
+  gp.threads = 2;
+  const segment::GeometricSegmenter seg(gp);
+  pipeline::RunOptions ro;
+  ro.out_dir = tmp.path() / "out";
+  ro.segmenter_name = "geometric";
+  ro.recon.threads = 2;
+
+  constexpr std::size_t kFrom = 30, kTo = 50;  // frames written: warm-up = 3 passes
+  std::size_t calls = 0, large = 0;
+  const pipeline::RunSummary sum = pipeline::run(*source, seg, ro, [&](std::size_t done, std::size_t) {
+    if (done == kFrom) {
+      g_calls = 0;
+      g_large = 0;
+      g_counting = true;
+    } else if (done == kTo) {
+      g_counting = false;
+      calls = g_calls;
+      large = g_large;
+    }
+  });
+  g_counting = false;
+  ASSERT_EQ(sum.frames, 60u);
+  const double frames = static_cast<double>(kTo - kFrom);
+  RecordProperty("allocations_per_frame", std::to_string(static_cast<double>(calls) / frames));
+  RecordProperty("large_allocations_per_frame", std::to_string(static_cast<double>(large) / frames));
+  std::printf("steady state: %.1f allocations per frame, %.2f of >= %zu bytes\n", static_cast<double>(calls) / frames,
+              static_cast<double>(large) / frames, kLarge);
+  EXPECT_GT(calls, 0u);  // the counter sees the run (small allocations are not pooled yet)
+  // Before the pools: ~9 image-sized blocks per frame (decoded colour and depth, their files'
+  // bytes, the instance image, the PNG encoder's and the PLY writer's buffers).
+  EXPECT_LE(static_cast<double>(large) / frames, kMaxLargePerFrame);
+}
+
+}  // namespace
+}  // namespace objrecon
