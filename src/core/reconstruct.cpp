@@ -57,12 +57,13 @@ void ReconstructParams::validate() const {
 FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
                                 const ReconstructParams& params) {
   FrameReconstruction out;
-  reconstruct(frame, instances, params, out);
+  ReconstructWorkspace ws;
+  reconstruct(frame, instances, params, out, ws);
   return out;
 }
 
 void reconstruct(const Frame& frame, const std::vector<Instance>& instances, const ReconstructParams& params,
-                 FrameReconstruction& out) {
+                 FrameReconstruction& out, ReconstructWorkspace& workspace) {
   out.vjtr_ms = out.bcc_ms = 0;
   out.instances.width = frame.depth.width;
   out.instances.height = frame.depth.height;
@@ -125,7 +126,9 @@ void reconstruct(const Frame& frame, const std::vector<Instance>& instances, con
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return owned_px[a] > owned_px[b]; });
-  std::vector<VjtrResult> vj(owned.size());
+  if (workspace.vjtr.size() < owned.size()) workspace.vjtr.resize(owned.size());
+  if (workspace.results.size() < owned.size()) workspace.results.resize(owned.size());
+  std::vector<VjtrResult>& vj = workspace.results;  // slot i: object i (vjtr resets it)
 
   auto t0 = Clock::now();
   std::vector<DepthEstimate> est;
@@ -143,7 +146,8 @@ void reconstruct(const Frame& frame, const std::vector<Instance>& instances, con
   }
   parallel_for(owned.size(), params.threads, [&](std::size_t k) {
     const std::size_t i = order[k];
-    vj[i] = vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
+    vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i],
+         workspace.vjtr[i], vj[i]);
   });
   out.vjtr_ms = ms_since(t0);
 

@@ -23,10 +23,15 @@ double tolerance(const VjtrParams& p, double z, double rms) {
 /// contour forms small sets along it, and speckle forms tiny ones; the largest set and every
 /// set of at least min_part_fraction of its size are kept, so that concave objects (a mug's
 /// inside) keep their separate surfaces.
-std::vector<std::uint8_t> main_surface(const Crop& c, const VjtrParams& p) {
+/// The result goes to c.main (1 = on a kept surface); the crop's buffers are reused.
+void main_surface(Crop& c, const VjtrParams& p) {
   const std::size_t n = c.state.size();
-  std::vector<std::int32_t> comp(n, -1);
-  std::vector<std::size_t> queue, sizes;
+  std::vector<std::int32_t>& comp = c.comp;
+  comp.assign(n, -1);
+  std::vector<std::size_t>& queue = c.queue;
+  std::vector<std::size_t>& sizes = c.sizes;
+  queue.clear();
+  sizes.clear();
   queue.reserve(n);
   for (std::size_t s = 0; s < n; ++s) {
     if (c.state[s] == kOutside || c.raw[s] <= 0 || comp[s] >= 0) continue;
@@ -52,8 +57,9 @@ std::vector<std::uint8_t> main_surface(const Crop& c, const VjtrParams& p) {
     }
     sizes.push_back(queue.size());
   }
-  std::vector<std::uint8_t> in(n, 0);
-  if (sizes.empty()) return in;
+  std::vector<std::uint8_t>& in = c.main;
+  in.assign(n, 0);
+  if (sizes.empty()) return;
   const std::size_t largest = *std::max_element(sizes.begin(), sizes.end());
   const auto min_size = std::max<double>(static_cast<double>(p.min_surface_px),
                                          p.min_part_fraction * static_cast<double>(largest));
@@ -62,19 +68,20 @@ std::vector<std::uint8_t> main_surface(const Crop& c, const VjtrParams& p) {
     const std::size_t sz = sizes[static_cast<std::size_t>(comp[i])];
     in[i] = sz == largest || static_cast<double>(sz) >= min_size;
   }
-  return in;
 }
 
 /// Surface mode: classify and repair the crop's depth (Sec. 2.3: recovery and optimisation).
 void optimise_surface(Crop& c, const std::vector<std::uint32_t>& selected, const VjtrParams& p) {
   // 1. The main surface is trusted, except near the contour (below).
-  const std::vector<std::uint8_t> main = main_surface(c, p);
+  main_surface(c, p);
+  const std::vector<std::uint8_t>& main = c.main;
   for (std::size_t i = 0; i < c.state.size(); ++i)
     if (c.state[i] != kOutside) c.state[i] = main[i] ? kGood : kUnknown;
   // 2. Near the contour, from the inside out, each main-surface pixel is checked against the
   //    surface fitted to accepted pixels strictly further inside; mixed pixels fail.
   const int band = p.band_px * kChamferUnit;
-  std::vector<std::size_t> order;
+  std::vector<std::size_t>& order = c.order;
+  order.clear();
   for (std::size_t i = 0; i < c.state.size(); ++i)
     if (c.state[i] == kGood && c.dist[i] <= band) order.push_back(i);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
@@ -294,6 +301,13 @@ int stride_lattice_offset(int stride) {
 std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
                                          PointSelection selection, int stride) {
   std::vector<std::uint32_t> out;
+  select_points_into(mask, box, selection, stride, out);
+  return out;
+}
+
+void select_points_into(const MaskImage& mask, const BBox& box, PointSelection selection, int stride,
+                        std::vector<std::uint32_t>& out) {
+  out.clear();
   const int a = stride_lattice_offset(stride);
   const int bw = box.width();
   for (int v = box.v0; v < box.v1; ++v) {
@@ -313,23 +327,52 @@ std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
       if (take) out.push_back(static_cast<std::uint32_t>((v - box.v0) * bw + (u - box.u0)));
     }
   }
-  return out;
 }
+
+struct VjtrWorkspace::Impl {
+  Crop crop;
+  std::vector<std::uint32_t> selected, todo;
+  std::vector<std::uint8_t> low;
+};
+
+VjtrWorkspace::VjtrWorkspace() : impl_(std::make_unique<Impl>()) {}
+VjtrWorkspace::~VjtrWorkspace() = default;
+VjtrWorkspace::VjtrWorkspace(VjtrWorkspace&&) noexcept = default;
+VjtrWorkspace& VjtrWorkspace::operator=(VjtrWorkspace&&) noexcept = default;
 
 VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t instance_id,
                 const VjtrParams& p, const DepthEstimate* estimate) {
+  VjtrWorkspace ws;
+  VjtrResult res;
+  vjtr(frame, instance, instance_id, p, estimate, ws, res);
+  return res;
+}
+
+void vjtr(const Frame& frame, const Instance& instance, std::uint16_t instance_id, const VjtrParams& p,
+          const DepthEstimate* estimate, VjtrWorkspace& workspace, VjtrResult& res) {
   if (!frame.depth.same_size(frame.color) || !instance.mask.same_size(frame.depth))
     throw std::invalid_argument("vjtr: colour, depth and mask must have the same size");
   if (uses_estimate(p.depth) && estimate == nullptr)
     throw std::invalid_argument("vjtr: depth mode '" + to_string(p.depth) +
                                 "' needs a depth estimate (a learned VJTR model)");
-  VjtrResult res;
+  {  // a fresh result, keeping the point buffers' capacity
+    std::vector<ObjectPoint> points = std::move(res.points);
+    std::vector<DepthSource> source = std::move(res.source);
+    points.clear();
+    source.clear();
+    res = VjtrResult{};
+    res.points = std::move(points);
+    res.source = std::move(source);
+  }
   const BBox box = instance.box.empty() ? mask_bbox(instance.mask) : instance.box;  // tight box
-  if (box.empty()) return res;
-  Crop c = make_crop(frame, instance, box, p);
+  if (box.empty()) return;
+  VjtrWorkspace::Impl& ws = workspace.impl();
+  Crop& c = ws.crop;
+  make_crop(frame, instance, box, p, c);
   for (auto s : c.state) res.w += s != kOutside;
   // The 2DM: selected pixels, as crop indices.
-  std::vector<std::uint32_t> selected = select_points(instance.mask, box, p.selection, p.stride);
+  std::vector<std::uint32_t>& selected = ws.selected;
+  select_points_into(instance.mask, box, p.selection, p.stride, selected);
   const auto bw = static_cast<std::uint32_t>(box.width());
   for (auto& s : selected) {
     const int x = static_cast<int>(s % bw) + box.u0 - c.u0;
@@ -347,12 +390,14 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
     case DepthMode::Learned:
     case DepthMode::Hybrid: break;
   }
-  std::vector<std::uint8_t> low;
+  std::vector<std::uint8_t>& low = ws.low;
+  low.clear();
   if (uses_estimate(p.depth)) {
     low.assign(c.state.size(), 0);
     res.low_confidence = fuse_learned(c, selected, *estimate, p, low);
     if (p.depth == DepthMode::Hybrid) {
-      std::vector<std::uint32_t> todo;
+      std::vector<std::uint32_t>& todo = ws.todo;
+      todo.clear();
       const bool surface_first = p.hybrid_primary == HybridPrimary::Surface;
       for (auto s : selected)
         if (surface_first || low[s]) todo.push_back(s);
@@ -414,7 +459,6 @@ VjtrResult vjtr(const Frame& frame, const Instance& instance, std::uint16_t inst
     res.points.push_back(op);
     res.source.push_back(src);
   }
-  return res;
 }
 
 }  // namespace objrecon

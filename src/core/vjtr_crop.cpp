@@ -7,7 +7,8 @@ namespace {
 /// border is no depth edge); pixels outside the box but inside the image count as background.
 void chamfer(Crop& c, int img_w, int img_h) {
   const int W = c.w + 2, H = c.h + 2;
-  std::vector<int> d(static_cast<std::size_t>(W) * H);
+  std::vector<int>& d = c.work;  // every element is set in the first pass
+  d.assign(static_cast<std::size_t>(W) * H, 0);
   auto D = [&](int x, int y) -> int& { return d[static_cast<std::size_t>(y) * W + x]; };
   for (int y = 0; y < H; ++y) {
     for (int x = 0; x < W; ++x) {
@@ -43,6 +44,11 @@ void chamfer(Crop& c, int img_w, int img_h) {
 /// mask pixel's 8 neighbours lie in it.
 Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrParams& p) {
   Crop c;
+  make_crop(f, inst, b, p, c);
+  return c;
+}
+
+void make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrParams& p, Crop& c) {
   c.u0 = std::max(0, b.u0 - 1);
   c.v0 = std::max(0, b.v0 - 1);
   c.w = std::min(f.depth.width, b.u1 + 1) - c.u0;
@@ -62,7 +68,6 @@ Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrPa
   }
   c.z = c.raw;
   chamfer(c, f.depth.width, f.depth.height);
-  return c;
 }
 
 }  // namespace objrecon::detail

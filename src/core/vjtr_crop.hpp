@@ -28,6 +28,11 @@ struct Crop {
   std::vector<float> raw;   ///< Raw depth of mask pixels; 0 = invalid.
   std::vector<float> z;     ///< Working depth (raw, recovered or repaired).
   std::vector<int> dist;    ///< Chamfer distance to the nearest non-mask pixel, kChamferUnit/px.
+  std::vector<int> work;    ///< The chamfer pass's buffer (kept for the next crop).
+  // Surface mode's buffers (vjtr.cpp), kept for the next crop like `work`.
+  std::vector<std::int32_t> comp;
+  std::vector<std::size_t> queue, sizes, order;
+  std::vector<std::uint8_t> main;
   [[nodiscard]] std::size_t at(int x, int y) const {
     return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
   }
@@ -36,6 +41,8 @@ struct Crop {
 /// Builds the crop of `inst` (its box `b` plus a one-pixel margin inside the image): states,
 /// valid raw depth in [min_depth_m, max_depth_m], and the chamfer distance to the contour.
 [[nodiscard]] Crop make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrParams& p);
+/// make_crop into `c`, reusing its buffers.
+void make_crop(const Frame& f, const Instance& inst, const BBox& b, const VjtrParams& p, Crop& c);
 
 /// A weighted least-squares fit of inverse depth around a pixel: 1/z = a + b dx + c dy (exact
 /// for a plane seen through a pinhole), plus d dx^2 + e dx dy + f dy^2 when `quadratic`

@@ -378,6 +378,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
     // Reused from frame to frame: the segmenter's buffers and the instances' masks.
     const std::unique_ptr<segment::SegmenterWorkspace> workspace = segmenter.make_workspace();
     std::vector<Instance> inst;
+    ReconstructWorkspace recon_ws;
     while (auto item = to_compute.pop()) {
       if (item->done) {
         WriteItem out{FrameHeader::of(item->frame), {}, item->t, item->done};
@@ -392,7 +393,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
       if (!carried) segmenter.segment_into(item->frame, workspace.get(), inst);
       item->t.segment = ms_since(t0);
       FrameReconstruction rec = spare_recs.try_pop().value_or(FrameReconstruction{});
-      reconstruct(item->frame, inst, options.recon, rec);
+      reconstruct(item->frame, inst, options.recon, rec, recon_ws);
       item->t.vjtr = rec.vjtr_ms;
       item->t.bcc_drop = rec.bcc_ms;
       if (options.on_frame) {

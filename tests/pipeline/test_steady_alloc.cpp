@@ -26,9 +26,9 @@ namespace {
 
 constexpr std::size_t kLarge = 64 * 1024;  // a 640x480 image is 0.3-1.2 MB, its rows 1-4 kB
 constexpr std::size_t kImage = 512 * 1024;  // image-sized: a 640x480 frame's depth, colour, labels
-// What is left of >= kLarge (~15 a frame): VJTR's per-object crops and results
-// (src/core/vjtr*.cpp, ~12.7) and the segmenter's support search (~2.2); not pooled yet.
-constexpr double kMaxLargePerFrame = 20.0;  // measured 13.6-16.4 (which frames fall in the window varies)
+// What is left of >= kLarge (1.8 a frame measured): the geometric segmenter's support search
+// (src/segment/supports.cpp, a 320x240 mask, 2 a frame); not pooled yet.
+constexpr double kMaxLargePerFrame = 3.0;
 
 std::atomic<bool> g_counting{false};
 std::atomic<std::size_t> g_calls{0}, g_large{0}, g_image{0};

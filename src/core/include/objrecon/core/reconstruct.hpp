@@ -58,10 +58,16 @@ struct FrameReconstruction {
                                               const std::vector<Instance>& instances,
                                               const ReconstructParams& params);
 
-/// reconstruct into `out`, reusing its instance image and its objects' point buffers (a frame of
-/// the last one's size and object count then allocates none of them). Same result as reconstruct.
+/// What reconstruct reuses from frame to frame: one VJTR workspace and result per object slot.
+struct ReconstructWorkspace {
+  std::vector<VjtrWorkspace> vjtr;
+  std::vector<VjtrResult> results;
+};
+
+/// reconstruct into `out`, reusing its instance image and its objects' point buffers, and
+/// `workspace` (a frame like the last one then allocates none of them). Same result as reconstruct.
 void reconstruct(const Frame& frame, const std::vector<Instance>& instances, const ReconstructParams& params,
-                 FrameReconstruction& out);
+                 FrameReconstruction& out, ReconstructWorkspace& workspace);
 
 /// The paper's RGB': the frame colour inside the union of the instance masks, black elsewhere.
 [[nodiscard]] ColorImage segmented_rgb(const Frame& frame, const LabelImage& instances);

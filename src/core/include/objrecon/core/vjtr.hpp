@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,9 @@ struct VjtrResult {
 /// The pixels VJTR reconstructs for a mask (the paper's 2DM), row-major order.
 [[nodiscard]] std::vector<std::uint32_t> select_points(const MaskImage& mask, const BBox& box,
                                                        PointSelection selection, int stride);
+/// select_points into `out` (cleared first; its capacity reused).
+void select_points_into(const MaskImage& mask, const BBox& box, PointSelection selection, int stride,
+                        std::vector<std::uint32_t>& out);
 
 /// Runs VJTR on one instance. Preconditions: frame colour, depth and mask have one size, the
 /// intrinsics are valid, and instance.box, unless empty, contains the whole mask. Points carry (u, v), `instance_id` and the instance's class.
@@ -140,5 +144,24 @@ struct VjtrResult {
 [[nodiscard]] VjtrResult vjtr(const Frame& frame, const Instance& instance,
                               std::uint16_t instance_id, const VjtrParams& params,
                               const DepthEstimate* estimate = nullptr);
+
+/// What vjtr reuses from call to call (the crop's buffers, the selection), so that instances of
+/// similar size allocate nothing once the first is done. One per thread at a time.
+class VjtrWorkspace {
+ public:
+  VjtrWorkspace();
+  ~VjtrWorkspace();
+  VjtrWorkspace(VjtrWorkspace&&) noexcept;
+  VjtrWorkspace& operator=(VjtrWorkspace&&) noexcept;
+  struct Impl;
+  [[nodiscard]] Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// vjtr into `out` (its point buffers reused) with `workspace`; the same result.
+void vjtr(const Frame& frame, const Instance& instance, std::uint16_t instance_id, const VjtrParams& params,
+          const DepthEstimate* estimate, VjtrWorkspace& workspace, VjtrResult& out);
 
 }  // namespace objrecon
