@@ -180,6 +180,46 @@ TEST(Vjtr, OccluderBleedAndMixedPixelsAreRemoved) {
   EXPECT_GT(r.repaired, 0u);
 }
 
+TEST(Vjtr, ReusedWorkspaceAndResultGiveTheFreshResult) {
+  // Instances of other sizes and kinds in turn through one workspace and one result.
+  std::vector<Scene> scenes;
+  scenes.push_back(plane_scene());
+  bleed_right(scenes.back(), 8, 0.30f);
+  scenes.push_back(plane_scene());
+  for (int v = 40; v < 80; ++v)
+    for (int u = 55; u < 105; ++u) scenes.back().frame.depth.at(u, v) += 0.06f;
+  scenes.push_back(plane_scene());
+  for (int v = 20; v < 100; ++v)
+    for (int u = 30; u < 130; ++u) scenes.back().inst.mask.at(u, v) = (u < 70 && v < 60) ? 1 : 0;
+  scenes.back().inst.box = mask_bbox(scenes.back().inst.mask);
+  scenes.push_back(scenes.front());
+  VjtrWorkspace ws;
+  VjtrResult r;
+  for (const auto mode : {DepthMode::Surface, DepthMode::Recover, DepthMode::Raw}) {
+    VjtrParams p;
+    p.depth = mode;
+    for (std::size_t k = 0; k < scenes.size(); ++k) {
+      const Scene& s = scenes[k];
+      vjtr(s.frame, s.inst, 2, p, nullptr, ws, r);
+      const VjtrResult fresh = vjtr(s.frame, s.inst, 2, p);
+      ASSERT_EQ(r.points.size(), fresh.points.size()) << k;
+      EXPECT_GT(r.points.size(), 0u);
+      for (std::size_t i = 0; i < r.points.size(); ++i) {
+        EXPECT_EQ(r.points[i].p, fresh.points[i].p);
+        EXPECT_EQ(r.points[i].u, fresh.points[i].u);
+        EXPECT_EQ(r.points[i].v, fresh.points[i].v);
+      }
+      EXPECT_TRUE(r.source == fresh.source);
+      EXPECT_EQ(r.w, fresh.w);
+      EXPECT_EQ(r.k, fresh.k);
+      EXPECT_EQ(r.recovered, fresh.recovered);
+      EXPECT_EQ(r.repaired, fresh.repaired);
+      EXPECT_EQ(r.unresolved, fresh.unresolved);
+      EXPECT_EQ(r.edge_dropped, fresh.edge_dropped);
+    }
+  }
+}
+
 TEST(Vjtr, ConcaveObjectKeepsBothSurfaces) {
   // A mug seen from above: its inside, 6 cm deeper, is a surface of its own.
   Scene s = plane_scene();

@@ -249,6 +249,50 @@ TEST(PngCodec, EncodedGreyDecodesToTheInputInOpenCvAndHere) {
   EXPECT_THROW((void)encode_png_gray(nullptr, 4, 4, 12, 1), std::invalid_argument);
 }
 
+TEST(PngCodec, ReusedScratchGivesTheSameFilesAndPixels) {
+  // One scratch across images of other sizes, depths and levels: the bytes of a fresh encode.
+  detail::PngEncodeScratch enc;
+  detail::PngScratch dec;
+  detail::PngPixels px;
+  for (const int depth : {16, 8, 16}) {
+    for (const int cols : {640, 5, 321}) {
+      const cv::Mat m = test_image(cols == 5 ? 3 : 24, cols, depth == 16 ? CV_16UC1 : CV_8UC1, static_cast<unsigned>(cols + depth));
+      for (const int level : {1, 9, 1}) {
+        const std::vector<unsigned char> fresh = encode_png_gray(m.data, m.cols, m.rows, depth, level);
+        const std::vector<unsigned char>& reused = encode_png_gray(m.data, m.cols, m.rows, depth, level, enc);
+        EXPECT_EQ(reused, fresh) << depth << " " << cols << " " << level;
+        const std::string png = to_string(fresh);
+        ASSERT_TRUE(detail::decode_png_into(png, false, PngInflate::Fastest, dec, px));
+        EXPECT_TRUE(same_pixels(px, m)) << depth << " " << cols << " " << level;
+      }
+    }
+  }
+}
+
+TEST(PngCodec, ReadersWithReusedBuffersGiveTheFreshImages) {
+  OBJRECON_REQUIRE_DATA("ycbv/0001/000001-color.png");
+  const fs::path dir = objrecon::testing::data_dir() / "ycbv/0001";
+  ImageReadBuffers buffers;  // one for every file, colour and depth in turn
+  ColorImage col;
+  DepthImage dep;
+  for (const char* stem : {"000020", "000001", "000020"}) {
+    const fs::path c = dir / (std::string(stem) + "-color.png");
+    const fs::path d = dir / (std::string(stem) + "-depth.png");
+    read_depth(d, 10000.0, DepthEncoding::Uint16, {}, buffers, dep);
+    read_color(c, {}, buffers, col);
+    const ColorImage col0 = read_color(c);
+    const DepthImage dep0 = read_depth(d, 10000.0);
+    ASSERT_TRUE(col.same_size(col0) && dep.same_size(dep0));
+    EXPECT_TRUE(col.data == col0.data) << c;
+    EXPECT_EQ(std::memcmp(dep.data.data(), dep0.data.data(), dep.data.size() * sizeof(float)), 0) << d;
+  }
+  // A colour file as depth: the same error as without the buffers, the buffers still usable.
+  const fs::path c = dir / "000001-color.png";
+  EXPECT_THROW(read_depth(c, 10000.0, DepthEncoding::Uint16, {}, buffers, dep), IoError);
+  read_color(c, {}, buffers, col);
+  EXPECT_TRUE(col.data == read_color(c).data);
+}
+
 TEST(PngCodec, LabelWritersRoundTripThroughOpenCv) {
   objrecon::testing::TempDir tmp;
   LabelImage l(37, 11);
