@@ -288,6 +288,15 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   RunSummary sum;
   std::mutex sum_m;
 
+  // The per-frame stage times that the medians need (48 bytes a frame) are sized before the first
+  // frame for a recording (up to 1M frames), so that they do not grow the heap in steps later.
+  std::size_t n_done = 0;  // entries of sum.per_frame in use (under sum_m)
+  sum.per_frame.resize(std::min<std::size_t>(total, std::size_t{1} << 20));
+  auto record = [&](const StageTimes& t) {
+    if (n_done < sum.per_frame.size()) sum.per_frame[n_done] = t;
+    else sum.per_frame.push_back(t);
+    return ++n_done;
+  };
   if (write) prepare_out_dir(options, run_manifest_json(options, source.description()));
   const auto t_start = Clock::now();
   std::thread reader([&] {
@@ -322,11 +331,10 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
           std::size_t done = 0;
           {
             std::lock_guard<std::mutex> lk(sum_m);
-            sum.per_frame.push_back(item->done->t);
+            done = record(item->done->t);
             sum.points += item->done->points;
             sum.dropped += item->done->dropped;
             sum.objects += item->done->objects;
-            done = sum.per_frame.size();
           }
           if (progress) progress(done, total);
           continue;
@@ -356,13 +364,12 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
         std::size_t done = 0;
         {
           std::lock_guard<std::mutex> lk(sum_m);
-          sum.per_frame.push_back(item->t);
+          done = record(item->t);
           for (const auto& o : item->rec.objects) {
             sum.points += o.points.size();
             sum.dropped += o.dropped.size();
             if (!o.points.empty()) ++sum.objects;
           }
-          done = sum.per_frame.size();
         }
         (void)spare_recs.try_push(std::move(item->rec));
         if (progress) progress(done, total);
@@ -416,6 +423,7 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   error.rethrow();
 
   sum.wall_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  sum.per_frame.resize(n_done);  // the frames done (fewer than sized after an error or max_frames)
   sum.frames = sum.per_frame.size();
   sum.read = stats(sum.per_frame, [](const StageTimes& t) { return t.read; });
   sum.segment = stats(sum.per_frame, [](const StageTimes& t) { return t.segment; });
