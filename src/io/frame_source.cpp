@@ -56,8 +56,8 @@ void read_rgbd(const std::string& id, const fs::path& color, const fs::path& dep
   frame.gt_label.reset();
   frame.gt_poses.clear();
   frame.gravity.reset();
-  read_color(color, limits, buffers, frame.color);
-  read_depth(depth, depth_scale, accepted, limits, buffers, frame.depth);
+  read_color_into(color, limits, buffers, frame.color);
+  read_depth_into(depth, depth_scale, accepted, limits, buffers, frame.depth);
   if (frame.depth.same_size(frame.color)) return;
   throw IoError(depth.string() + ": depth is " + std::to_string(frame.depth.width) + "x" +
                 std::to_string(frame.depth.height) + " but colour " + frame.source + " is " +

@@ -186,11 +186,11 @@ void load_image_codecs() { detail::load_codecs(); }
 ColorImage read_color(const fs::path& path, const InputLimits& limits) {
   ImageReadBuffers buffers;
   ColorImage out;
-  read_color(path, limits, buffers, out);
+  read_color_into(path, limits, buffers, out);
   return out;
 }
 
-void read_color(const fs::path& path, const InputLimits& limits, ImageReadBuffers& buffers, ColorImage& out) {
+void read_color_into(const fs::path& path, const InputLimits& limits, ImageReadBuffers& buffers, ColorImage& out) {
   const Decoded d = decode(path, cv::IMREAD_COLOR, limits, buffers.impl());
   const cv::Mat& m = d.img;
   if (m.type() != CV_8UC3) fail(path, "expected an 8-bit colour image, got " + type_name(m));
@@ -204,12 +204,12 @@ DepthImage read_depth(const fs::path& path, double scale, DepthEncoding accepted
                       const InputLimits& limits) {
   ImageReadBuffers buffers;
   DepthImage out;
-  read_depth(path, scale, accepted, limits, buffers, out);
+  read_depth_into(path, scale, accepted, limits, buffers, out);
   return out;
 }
 
-void read_depth(const fs::path& path, double scale, DepthEncoding accepted, const InputLimits& limits,
-                ImageReadBuffers& buffers, DepthImage& out) {
+void read_depth_into(const fs::path& path, double scale, DepthEncoding accepted, const InputLimits& limits,
+                     ImageReadBuffers& buffers, DepthImage& out) {
   if (!(std::isfinite(scale) && scale > 0)) {
     throw std::invalid_argument("read_depth: depth scale must be finite and positive");
   }

@@ -278,8 +278,8 @@ TEST(PngCodec, ReadersWithReusedBuffersGiveTheFreshImages) {
   for (const char* stem : {"000020", "000001", "000020"}) {
     const fs::path c = dir / (std::string(stem) + "-color.png");
     const fs::path d = dir / (std::string(stem) + "-depth.png");
-    read_depth(d, 10000.0, DepthEncoding::Uint16, {}, buffers, dep);
-    read_color(c, {}, buffers, col);
+    read_depth_into(d, 10000.0, DepthEncoding::Uint16, {}, buffers, dep);
+    read_color_into(c, {}, buffers, col);
     const ColorImage col0 = read_color(c);
     const DepthImage dep0 = read_depth(d, 10000.0);
     ASSERT_TRUE(col.same_size(col0) && dep.same_size(dep0));
@@ -288,8 +288,8 @@ TEST(PngCodec, ReadersWithReusedBuffersGiveTheFreshImages) {
   }
   // A colour file as depth: the same error as without the buffers, the buffers still usable.
   const fs::path c = dir / "000001-color.png";
-  EXPECT_THROW(read_depth(c, 10000.0, DepthEncoding::Uint16, {}, buffers, dep), IoError);
-  read_color(c, {}, buffers, col);
+  EXPECT_THROW(read_depth_into(c, 10000.0, DepthEncoding::Uint16, {}, buffers, dep), IoError);
+  read_color_into(c, {}, buffers, col);
   EXPECT_TRUE(col.data == read_color(c).data);
 }
 

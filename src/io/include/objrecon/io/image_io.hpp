@@ -55,11 +55,11 @@ class ImageReadBuffers {
 };
 
 /// read_color into `out`, reusing its pixel buffer and `buffers` (same result, same errors).
-void read_color(const std::filesystem::path& path, const InputLimits& limits, ImageReadBuffers& buffers,
-                ColorImage& out);
+void read_color_into(const std::filesystem::path& path, const InputLimits& limits, ImageReadBuffers& buffers,
+                     ColorImage& out);
 /// read_depth into `out`, reusing its pixel buffer and `buffers` (same result, same errors).
-void read_depth(const std::filesystem::path& path, double scale, DepthEncoding accepted,
-                const InputLimits& limits, ImageReadBuffers& buffers, DepthImage& out);
+void read_depth_into(const std::filesystem::path& path, double scale, DepthEncoding accepted,
+                     const InputLimits& limits, ImageReadBuffers& buffers, DepthImage& out);
 
 /// Reads a single-channel 8- or 16-bit label image.
 [[nodiscard]] LabelImage read_label_png(const std::filesystem::path& path,
