@@ -57,7 +57,17 @@ void ReconstructParams::validate() const {
 FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>& instances,
                                 const ReconstructParams& params) {
   FrameReconstruction out;
-  out.instances = LabelImage(frame.depth.width, frame.depth.height, 0);
+  ReconstructWorkspace ws;
+  reconstruct(frame, instances, params, out, ws);
+  return out;
+}
+
+void reconstruct(const Frame& frame, const std::vector<Instance>& instances, const ReconstructParams& params,
+                 FrameReconstruction& out, ReconstructWorkspace& workspace) {
+  out.vjtr_ms = out.bcc_ms = 0;
+  out.instances.width = frame.depth.width;
+  out.instances.height = frame.depth.height;
+  out.instances.data.assign(frame.depth.data.size(), 0);
   // Final masks; the earlier instance keeps overlapping pixels. An instance that loses no pixel
   // and has its tight box is used as given; the others are copied and trimmed.
   std::vector<const Instance*> owned;
@@ -100,6 +110,15 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     owned.push_back(m);
     owned_px.push_back(area);
   }
+  if (out.objects.size() > owned.size()) out.objects.resize(owned.size());
+  for (ObjectReconstruction& o : out.objects) {  // fresh, but keeping the point buffers' capacity
+    std::vector<ObjectPoint> points = std::move(o.points), dropped = std::move(o.dropped);
+    points.clear();
+    dropped.clear();
+    o = ObjectReconstruction{};
+    o.points = std::move(points);
+    o.dropped = std::move(dropped);
+  }
   out.objects.resize(owned.size());
   // Largest first, so that the threads finish together (each object's result has its own slot,
   // so the order changes nothing else).
@@ -107,7 +126,9 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return owned_px[a] > owned_px[b]; });
-  std::vector<VjtrResult> vj(owned.size());
+  if (workspace.vjtr.size() < owned.size()) workspace.vjtr.resize(owned.size());
+  if (workspace.results.size() < owned.size()) workspace.results.resize(owned.size());
+  std::vector<VjtrResult>& vj = workspace.results;  // slot i: object i (vjtr resets it)
 
   auto t0 = Clock::now();
   std::vector<DepthEstimate> est;
@@ -125,7 +146,8 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
   }
   parallel_for(owned.size(), params.threads, [&](std::size_t k) {
     const std::size_t i = order[k];
-    vj[i] = vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i]);
+    vjtr(frame, *owned[i], static_cast<std::uint16_t>(i + 1), params.vjtr, est.empty() ? nullptr : &est[i],
+         workspace.vjtr[i], vj[i]);
   });
   out.vjtr_ms = ms_since(t0);
 
@@ -163,7 +185,6 @@ FrameReconstruction reconstruct(const Frame& frame, const std::vector<Instance>&
     }
   });
   out.bcc_ms = ms_since(t0);
-  return out;
 }
 
 ColorImage segmented_rgb(const Frame& frame, const LabelImage& instances) {
