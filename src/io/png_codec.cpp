@@ -112,10 +112,11 @@ class Inflater {
     z_.zalloc = Z_NULL;
     z_.zfree = Z_NULL;
     z_.opaque = Z_NULL;
-    ok_ = inflateInit(&z_) == Z_OK;
+    inited_ = inflateInit(&z_) == Z_OK;
+    ok_ = inited_;
   }
   ~Inflater() {
-    if (ok_) inflateEnd(&z_);
+    if (inited_) inflateEnd(&z_);  // also after a broken stream (ok_ false)
   }
   Inflater(const Inflater&) = delete;
   Inflater& operator=(const Inflater&) = delete;
@@ -144,6 +145,7 @@ class Inflater {
 
  private:
   z_stream z_{};
+  bool inited_ = false;
   bool ok_ = false;
   bool done_ = false;
 };
