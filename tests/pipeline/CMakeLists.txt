@@ -23,8 +23,8 @@ endif()
 # The 1,000-frame soak (scripts/soak): resident memory sampled during objrecon run, growth after
 # warm-up < 1 %. Label soak: `ctest -L soak` alone, `ctest -LE soak` without it.
 # Sanitizer builds soak 100 frames (warm-up the first 30), to stay within the 900 s, with a 25 %
-# limit: their RSS is the sanitizer's allocator, shadow and metadata (TSan +2.4 and +3.7 %, ASan +1.45 % over
-# the last 70 frames), so only a gross growth fails there; LeakSanitizer checks leaks at exit.
+# limit: their RSS is the sanitizer's allocator, shadow and metadata (over the last 70 frames
+# TSan +2.4 and +3.7 %, ASan +1.45 %), so only a gross growth fails; LeakSanitizer checks leaks.
 if(OBJRECON_SANITIZE)
   set(soak_frames --frames 100 --warmup-frames 30 --max-growth 25)
 else()
