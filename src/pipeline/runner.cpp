@@ -281,9 +281,11 @@ RunSummary run(io::FrameSource& source, const segment::InstanceSegmenter& segmen
   const std::size_t n_frames = options.queue_depth + 2;
   Channel<Frame> spare(n_frames);
   for (std::size_t k = 0; k < n_frames; ++k) (void)spare.push(Frame{});
-  // The same for the reconstructions: the writer gives them back once written (at most as many as
-  // frames are in flight; compute makes a new one when none is spare).
+  // The same for the reconstructions: the writer gives them back once written. At most
+  // queue_depth wait for the writer and one is being written, so one of the n_frames is always
+  // spare when compute needs it, whatever the threads' timing (a new one is made only if not).
   Channel<FrameReconstruction> spare_recs(n_frames);
+  for (std::size_t k = 0; k < n_frames; ++k) (void)spare_recs.push(FrameReconstruction{});
   ErrorSlot error;
   RunSummary sum;
   std::mutex sum_m;
