@@ -3,6 +3,7 @@
 #include <system_error>
 
 #include "objrecon/io/image_io.hpp"
+#include "objrecon/io/matio_library.hpp"
 #include "objrecon/io/ycbv_meta.hpp"
 #include "sources.hpp"
 
@@ -45,6 +46,9 @@ class YcbvSource final : public IndexedSource {
         read_labels_(read_labels) {
     models_ = find_models_dir(scene_);
     if (models_) names_ = read_class_names(*models_);
+    // Every frame reads a meta.mat: libmatio is loaded when the scene is opened, so that a missing
+    // library is reported before a command writes anything, not in the middle of its first frame.
+    (void)matio();
   }
 
   [[nodiscard]] std::string description() const override {
