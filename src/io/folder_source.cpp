@@ -37,11 +37,11 @@ struct Pair {
   fs::path color, depth;
 };
 
-class FolderSource final : public IndexedSource {
+class FolderSource final : public BufferedSource {
  public:
   FolderSource(fs::path dir, std::vector<Pair> pairs, CameraFile cam, fs::path cam_path,
                double depth_scale, InputLimits limits)
-      : IndexedSource(pairs.size()),
+      : BufferedSource(pairs.size()),
         dir_(std::move(dir)),
         pairs_(std::move(pairs)),
         cam_(cam),
@@ -55,16 +55,7 @@ class FolderSource final : public IndexedSource {
   }
 
  protected:
-  [[nodiscard]] Frame read(std::size_t index) const override {
-    ImageReadBuffers buffers;
-    Frame f;
-    fill(index, buffers, f);
-    return f;
-  }
-  void read_into(std::size_t index, Frame& f) override { fill(index, buffers_, f); }
-
- private:
-  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const {
+  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const override {
     const Pair& p = pairs_[index];
     read_rgbd(p.id, p.color, p.depth, cam_.intrinsics, depth_scale_, DepthEncoding::Uint16OrFloat32, limits_,
               buffers, f);
@@ -75,13 +66,13 @@ class FolderSource final : public IndexedSource {
     }
   }
 
+ private:
   fs::path dir_;
   std::vector<Pair> pairs_;
   CameraFile cam_;
   fs::path cam_path_;
   double depth_scale_;
   InputLimits limits_;
-  ImageReadBuffers buffers_;  ///< read_into's, reused from frame to frame
 };
 
 }  // namespace

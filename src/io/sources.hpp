@@ -56,4 +56,25 @@ class IndexedSource : public FrameSource {
   std::size_t pos_ = 0;
 };
 
+/// An IndexedSource whose frames are decoded by fill(): read() into fresh buffers, read_into()
+/// into the source's own, which are kept from frame to frame.
+class BufferedSource : public IndexedSource {
+ public:
+  using IndexedSource::IndexedSource;
+
+ protected:
+  /// Reads frame `index` < size() into `frame`, decoding through `buffers`.
+  virtual void fill(std::size_t index, ImageReadBuffers& buffers, Frame& frame) const = 0;
+  [[nodiscard]] Frame read(std::size_t index) const final {
+    ImageReadBuffers buffers;
+    Frame f;
+    fill(index, buffers, f);
+    return f;
+  }
+  void read_into(std::size_t index, Frame& frame) final { fill(index, buffers_, frame); }
+
+ private:
+  ImageReadBuffers buffers_;
+};
+
 }  // namespace objrecon::io::detail

@@ -36,10 +36,10 @@ std::vector<std::string> read_class_names(const fs::path& models) {
   return names;
 }
 
-class YcbvSource final : public IndexedSource {
+class YcbvSource final : public BufferedSource {
  public:
   YcbvSource(fs::path scene, std::vector<std::string> stems, InputLimits limits, bool read_labels)
-      : IndexedSource(stems.size()),
+      : BufferedSource(stems.size()),
         scene_(std::move(scene)),
         stems_(std::move(stems)),
         limits_(limits),
@@ -58,16 +58,7 @@ class YcbvSource final : public IndexedSource {
   [[nodiscard]] std::optional<fs::path> models_dir() const override { return models_; }
 
  protected:
-  [[nodiscard]] Frame read(std::size_t index) const override {
-    ImageReadBuffers buffers;
-    Frame f;
-    fill(index, buffers, f);
-    return f;
-  }
-  void read_into(std::size_t index, Frame& f) override { fill(index, buffers_, f); }
-
- private:
-  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const {
+  void fill(std::size_t index, ImageReadBuffers& buffers, Frame& f) const override {
     const std::string& stem = stems_[index];
     const fs::path color = scene_ / (stem + kColorSuffix);
     const fs::path depth = scene_ / (stem + "-depth.png");
@@ -97,13 +88,13 @@ class YcbvSource final : public IndexedSource {
     f.gt_poses = meta.poses;
   }
 
+ private:
   fs::path scene_;
   std::vector<std::string> stems_;
   InputLimits limits_;
   bool read_labels_;
   std::optional<fs::path> models_;
   std::vector<std::string> names_;
-  ImageReadBuffers buffers_;  ///< read_into's, reused from frame to frame
 };
 
 }  // namespace
