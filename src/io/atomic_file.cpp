@@ -101,4 +101,14 @@ void read_file_bytes(const fs::path& path, std::string& bytes) {
   if (size > 0 && !in.read(bytes.data(), size)) throw IoError(path.string() + ": read failed");
 }
 
+bool read_file_prefix(const fs::path& path, std::size_t n, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  out.clear();
+  if (!in) return false;
+  out.resize(n);
+  in.read(out.data(), static_cast<std::streamsize>(n));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return true;
+}
+
 }  // namespace objrecon::io

@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <string_view>
 
@@ -229,11 +228,8 @@ void write_pcd(const fs::path& path, const std::vector<ObjectPoint>& points) {
 std::size_t check_ply(const fs::path& path, const InputLimits& limits) {
   check_file_size(path, limits.max_mesh_bytes, "PLY file", "max_mesh_bytes");
   constexpr std::size_t kPrefix = 4096;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path.string() + ": cannot open PLY file");
-  std::string prefix(kPrefix, '\0');
-  in.read(prefix.data(), static_cast<std::streamsize>(kPrefix));
-  prefix.resize(static_cast<std::size_t>(in.gcount()));
+  std::string prefix;
+  if (!read_file_prefix(path, kPrefix, prefix)) throw IoError(path.string() + ": cannot open PLY file");
   std::error_code ec;
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec) throw IoError(path.string() + ": cannot read the size of the PLY file");

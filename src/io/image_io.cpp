@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_/IMWRITE_ constants only; codecs.hpp decodes
 #include <opencv2/imgproc.hpp>
@@ -78,17 +77,6 @@ void check_png_chunks(const fs::path& path, const std::string& bytes) {
   fail(path, "truncated PNG (no IEND chunk)");
 }
 
-/// The first `n` bytes of a file (fewer when it is shorter) into `out`; "" when it cannot be
-/// opened (the whole-file read that follows reports why).
-void read_prefix(const fs::path& path, std::size_t n, std::string& out) {
-  std::ifstream in(path, std::ios::binary);
-  out.clear();
-  if (!in) return;
-  out.resize(n);
-  in.read(out.data(), static_cast<std::streamsize>(n));
-  out.resize(static_cast<std::size_t>(in.gcount()));
-}
-
 void check_dims(const fs::path& path, std::uint64_t w, std::uint64_t h, const InputLimits& lim) {
   if (w <= static_cast<std::uint64_t>(lim.max_image_width) &&
       h <= static_cast<std::uint64_t>(lim.max_image_height))
@@ -113,7 +101,7 @@ struct Decoded {
 Decoded decode(const fs::path& path, int flags, const InputLimits& lim, ImageReadBuffers::Impl& scratch) {
   check_file_size(path, lim.max_image_bytes, "image file", "max_image_bytes");
   constexpr std::size_t kHead = 64 * 1024;  // holds the header of every format probed
-  read_prefix(path, kHead, scratch.prefix);
+  (void)read_file_prefix(path, kHead, scratch.prefix);  // "" when it cannot be opened: the whole-file read says why
   std::optional<detail::ImageDims> dims = detail::probe_image_dims(scratch.prefix);
   if (dims) check_dims(path, dims->width, dims->height, lim);
   read_file_bytes(path, scratch.bytes);
@@ -247,8 +235,8 @@ LabelImage read_label_png16(const fs::path& path, const InputLimits& limits) {
 }
 
 void write_label_png16(const fs::path& path, const LabelImage& labels) {
-  if (labels.empty()) fail(path, "refusing to write an empty label image");
-  write_png_gray(path, labels.data.data(), labels.width, labels.height, 16);
+  ImageWriteBuffers buffers;
+  write_label_png16(path, labels, buffers);
 }
 
 void write_label_png16(const fs::path& path, const LabelImage& labels, ImageWriteBuffers& buffers) {

@@ -1,6 +1,7 @@
 // Whole-file reads and atomic whole-file writes (temp file in the same folder, then rename).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -19,5 +20,8 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& tex
 [[nodiscard]] std::string read_file_bytes(const std::filesystem::path& path);
 /// The same into `out`, whose capacity is reused (no allocation when the file fits it).
 void read_file_bytes(const std::filesystem::path& path, std::string& out);
+/// Up to the first `n` bytes of a file into `out` (fewer when it is shorter); false, with `out`
+/// empty, when it cannot be opened.
+bool read_file_prefix(const std::filesystem::path& path, std::size_t n, std::string& out);
 
 }  // namespace objrecon::io
